@@ -1,0 +1,172 @@
+"""Voxelize a sphere packing into a bool pore image (True = pore)."""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from ._validation import as_region, check_int
+from .packing import Packing
+
+__all__ = ["voxelize", "voxel_size"]
+
+
+def voxelize(packing: Packing, shape, region=None, supersample: int = 1) -> np.ndarray:
+    """Turn a packing into a 3D pore image: True = pore, False = solid.
+
+    Parameters
+    ----------
+    packing : Packing
+        The spheres; periodic images are included on periodic axes.
+    shape : int or tuple of 3 int
+        Image shape (nx, ny, nz); an int gives a cube.  Each axis >= 1.
+    region : ((x0, x1), (y0, y1), (z0, z1)), optional
+        The part of the box to image (default the whole box), e.g. ``packing.interior(m)``.
+        Voxel (i, j, k) has its centre at x0 + (i + 0.5) * hx, with hx = (x1 - x0) / nx, and
+        likewise on y and z; choose ``shape`` proportional to the region for cubic voxels
+        (:func:`voxel_size` tells the sizes).
+    supersample : int
+        1 (default): a voxel is solid when its centre lies in a sphere (|x - c| <= r).
+        An odd s > 1: each voxel is sampled at s^3 sub-voxel centres and is solid when more
+        than half of them lie in the solid.  Where a voxel is cut by one nearly flat sphere
+        surface this is the same decision as the centre test (the samples are symmetric about
+        the centre, which is one of them), so supersampling changes only voxels at contacts,
+        thin necks and strongly curved surfaces of spheres a few voxels across; it costs s^3
+        times the work.  Odd values only, so that there are no ties.
+
+    Returns
+    -------
+    ndarray of bool, shape ``shape``
+        The pore image.
+
+    Notes
+    -----
+    The kernel runs in parallel over x slices (numba ``prange``): every slice draws the
+    spheres that cross it, and within a slice each sphere is written as runs of contiguous z
+    voxels whose ends are computed analytically, so the work is one write per solid voxel and
+    no slice is written by two threads.
+
+    Examples
+    --------
+    >>> import fractalpore as fp
+    >>> p = fp.Packing([[0.5, 0.5, 0.5]], [0.3], box=(1, 1, 1), periodic=(False, False, False))
+    >>> im = fp.voxelize(p, 64)
+    >>> abs(fp.metrics.porosity(im) - p.porosity()) < 2e-3
+    True
+    """
+    if not isinstance(packing, Packing):
+        raise TypeError(f"`packing` must be a fractalpore.Packing, got {type(packing).__name__}")
+    shape = _as_shape(shape)
+    s = check_int("supersample", supersample, 1, 15)
+    if s % 2 == 0:
+        raise ValueError(f"`supersample` must be an odd integer in [1, 15] (no ties in the majority vote), got {s}")
+    reg = as_region(region, packing.box)
+    centers, radii = packing.images(reg)
+    size = (reg[:, 1] - reg[:, 0]) / np.asarray(shape)
+    im = np.empty(shape, dtype=np.bool_)
+    # spheres sorted by their first slice: the slice lists below are then built in one pass
+    first = np.floor((centers[:, 0] - radii - reg[0, 0]) / size[0]).astype(np.int64)
+    order = np.argsort(first, kind="stable")
+    _stamp(
+        im,
+        np.ascontiguousarray(centers[order] - reg[:, 0]),
+        np.ascontiguousarray(radii[order]),
+        size,
+        s,
+    )
+    return im
+
+
+def voxel_size(region, shape) -> np.ndarray:
+    """Voxel edge lengths (hx, hy, hz) of an image of ``shape`` covering ``region`` (a (3, 2) array)."""
+    reg = np.asarray(region, dtype=np.float64)
+    return (reg[:, 1] - reg[:, 0]) / np.asarray(_as_shape(shape))
+
+
+def _as_shape(shape) -> tuple[int, int, int]:
+    if np.ndim(shape) == 0:
+        shape = (shape,) * 3
+    shape = tuple(shape)
+    if len(shape) != 3:
+        raise ValueError(f"`shape` must be an int or 3 ints (nx, ny, nz), got {shape!r}")
+    return tuple(check_int(f"shape[{k}]", v, 1) for k, v in enumerate(shape))
+
+
+@nb.njit(cache=True)
+def _slice_lists(centers, radii, hx, nx):
+    """CSR lists: for each x slice, the spheres whose x extent reaches it."""
+    n = radii.shape[0]
+    lo = np.empty(n, np.int64)
+    hi = np.empty(n, np.int64)
+    counts = np.zeros(nx + 1, np.int64)
+    for k in range(n):
+        a = int(np.floor((centers[k, 0] - radii[k]) / hx))
+        b = int(np.floor((centers[k, 0] + radii[k]) / hx))
+        lo[k] = max(a, 0)
+        hi[k] = min(b, nx - 1)
+        for i in range(lo[k], hi[k] + 1):
+            counts[i + 1] += 1
+    for i in range(nx):
+        counts[i + 1] += counts[i]
+    fill = counts[:-1].copy()
+    members = np.empty(counts[nx], np.int64)
+    for k in range(n):
+        for i in range(lo[k], hi[k] + 1):
+            members[fill[i]] = k
+            fill[i] += 1
+    return counts, members
+
+
+@nb.njit(cache=True, inline="always")
+def _stamp_plane(plane, x, centers, radii, members, start, stop, hy, hz):
+    """Mark (False) the points of one x plane of a (sub-)voxel grid that lie in the listed spheres."""
+    ny, nz = plane.shape
+    for m in range(start, stop):
+        k = members[m]
+        r = radii[k]
+        dx = x - centers[k, 0]
+        rho2 = r * r - dx * dx
+        if rho2 < 0.0:
+            continue
+        rho = np.sqrt(rho2)
+        cy = centers[k, 1]
+        cz = centers[k, 2]
+        j0 = max(int(np.ceil((cy - rho) / hy - 0.5)), 0)
+        j1 = min(int(np.floor((cy + rho) / hy - 0.5)), ny - 1)
+        for j in range(j0, j1 + 1):
+            dy = (j + 0.5) * hy - cy
+            w2 = rho2 - dy * dy
+            if w2 < 0.0:
+                continue
+            w = np.sqrt(w2)
+            k0 = max(int(np.ceil((cz - w) / hz - 0.5)), 0)
+            k1 = min(int(np.floor((cz + w) / hz - 0.5)), nz - 1)
+            for kk in range(k0, k1 + 1):
+                plane[j, kk] = False
+
+
+@nb.njit(cache=True, parallel=True)
+def _stamp(im, centers, radii, size, s):
+    nx, ny, nz = im.shape
+    hx, hy, hz = size[0], size[1], size[2]
+    counts, members = _slice_lists(centers, radii, hx, nx)
+    half = (s * s * s) // 2  # a voxel is solid when more than half its samples are
+    for i in nb.prange(nx):
+        if s == 1:
+            plane = im[i]
+            plane[:, :] = True
+            _stamp_plane(plane, (i + 0.5) * hx, centers, radii, members, counts[i], counts[i + 1], hy, hz)
+        else:
+            solid = np.zeros((ny, nz), np.int32)
+            sub = np.empty((ny * s, nz * s), np.bool_)
+            for a in range(s):
+                sub[:, :] = True
+                x = (i + (a + 0.5) / s) * hx
+                _stamp_plane(sub, x, centers, radii, members, counts[i], counts[i + 1], hy / s, hz / s)
+                for j in range(ny * s):
+                    for kk in range(nz * s):
+                        if not sub[j, kk]:
+                            solid[j // s, kk // s] += 1
+            for j in range(ny):
+                for kk in range(nz):
+                    im[i, j, kk] = solid[j, kk] <= half

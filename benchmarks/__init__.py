@@ -1,0 +1,1 @@
+"""fractalpore benchmarks: speed and accuracy against peer tools (results in benchmarks/results/)."""

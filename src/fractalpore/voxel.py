@@ -32,7 +32,10 @@ def voxelize(packing: Packing, shape, region=None, supersample: int = 1) -> np.n
         surface this is the same decision as the centre test (the samples are symmetric about
         the centre, which is one of them), so supersampling changes only voxels at contacts,
         thin necks and strongly curved surfaces of spheres a few voxels across; it costs s^3
-        times the work.  Odd values only, so that there are no ties.
+        times the work.  Odd values only, so that there are no ties.  For porosity the
+        default is the better choice: centre sampling is an unbiased estimate of the solid
+        volume, while the majority vote erodes convex grains (measured: +0.002 to +0.02 on the
+        porosity of spheres 1.5 to 6 voxels in radius; benchmarks/results/voxelize.md).
 
     Returns
     -------

@@ -1,0 +1,104 @@
+"""Voxelizer: centre sampling, convergence to the exact porosity, periodic images, regions."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+import fractalpore as fp
+
+
+def brute_force_voxelize(packing, shape, region):
+    """Reference: test every voxel centre against every sphere image."""
+    reg = np.asarray(region, float)
+    size = (reg[:, 1] - reg[:, 0]) / np.asarray(shape)
+    axes = [reg[k, 0] + (np.arange(shape[k]) + 0.5) * size[k] for k in range(3)]
+    X, Y, Z = np.meshgrid(*axes, indexing="ij")
+    pore = np.ones(shape, bool)
+    for c, r in zip(*packing.images(reg)):
+        pore &= (X - c[0]) ** 2 + (Y - c[1]) ** 2 + (Z - c[2]) ** 2 > r * r
+    return pore
+
+
+def random_packing(n, seed, periodic=(True, True, False), box=(1.0, 1.2, 0.8)):
+    rng = np.random.default_rng(seed)
+    return fp.Packing(rng.random((n, 3)) * box, rng.uniform(0.03, 0.12, n), box=box, periodic=periodic)
+
+
+@pytest.mark.parametrize("periodic", [(True, True, False), (False, False, False), (True, True, True)])
+def test_voxelize_equals_brute_force_centre_sampling(periodic):
+    p = random_packing(40, seed=1, periodic=periodic)
+    shape = (25, 30, 20)
+    region = ((0, 1.0), (0, 1.2), (0, 0.8))
+    assert_array_equal(fp.voxelize(p, shape), brute_force_voxelize(p, shape, region))
+
+
+def test_voxelize_of_a_subregion_equals_brute_force():
+    p = random_packing(40, seed=2)
+    region = ((0.7, 1.3), (-0.1, 0.5), (0.1, 0.6))  # crosses the periodic faces in x and y
+    shape = (24, 24, 20)
+    assert_array_equal(fp.voxelize(p, shape, region=region), brute_force_voxelize(p, shape, region))
+
+
+def non_overlapping_packing(n, seed, box=(1.0, 1.0, 1.0)):
+    """Random sequential addition with periodic x/y minimum-image distances."""
+    rng = np.random.default_rng(seed)
+    box = np.asarray(box)
+    centers, radii = [], []
+    while len(radii) < n:
+        c, r = rng.random(3) * box, rng.uniform(0.03, 0.12)
+        if radii:
+            d = np.asarray(centers) - c
+            d[:, :2] -= box[:2] * np.round(d[:, :2] / box[:2])
+            if np.any(np.sum(d**2, axis=1) < (np.asarray(radii) + r) ** 2):
+                continue
+        centers.append(c)
+        radii.append(r)
+    return fp.Packing(centers, radii, box=box)
+
+
+def test_image_porosity_converges_to_the_exact_porosity():
+    p = non_overlapping_packing(60, seed=3)
+    errors = [abs(fp.metrics.porosity(fp.voxelize(p, n)) - p.porosity()) for n in (16, 32, 64, 128)]
+    assert errors[-1] < 2e-3
+    assert errors[-1] < errors[0]
+
+
+def test_periodic_image_is_invariant_under_a_whole_voxel_shift():
+    p = random_packing(30, seed=4, periodic=(True, True, False), box=(1.0, 1.0, 1.0))
+    shift = np.array([0.25, 0.5, 0.0])  # 8 and 16 voxels of a 32^3 image
+    q = fp.Packing(p.centers + shift, p.radii, box=p.box, periodic=p.periodic)
+    a, b = fp.voxelize(p, 32), fp.voxelize(q, 32)
+    assert_array_equal(np.roll(a, (8, 16), axis=(0, 1)), b)
+
+
+def test_supersampling_changes_only_surface_voxels_and_converges():
+    p = non_overlapping_packing(60, seed=5)
+    coarse = fp.voxelize(p, 24)
+    fine = fp.voxelize(p, 24, supersample=5)
+    # the majority vote differs from the centre test only on a thin set of surface voxels
+    assert 0 < np.count_nonzero(coarse != fine) < 0.02 * coarse.size
+    errors = [abs(fp.metrics.porosity(fp.voxelize(p, n, supersample=3)) - p.porosity()) for n in (16, 48)]
+    assert errors[1] < errors[0] and errors[1] < 0.005
+
+
+def test_empty_packing_gives_an_all_pore_image():
+    p = fp.Packing(np.zeros((0, 3)), np.zeros(0), box=(1, 1, 1))
+    assert fp.voxelize(p, 8).all()
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, match",
+    [
+        (dict(shape=0), ValueError, "`shape\\[0\\]` must be an integer in \\[1"),
+        (dict(shape=(4, 4)), ValueError, "`shape` must be an int or 3 ints"),
+        (dict(shape=8, supersample=2), ValueError, "`supersample` must be an odd integer"),
+        (dict(shape=8, supersample=0), ValueError, "`supersample` must be an integer in \\[1, 15\\]"),
+        (dict(shape=8, region=((0, 1), (0, 1), (1, 0))), ValueError, "`region` along z"),
+    ],
+)
+def test_invalid_arguments_are_refused(kwargs, error, match):
+    p = random_packing(3, seed=0)
+    with pytest.raises(error, match=match):
+        fp.voxelize(p, **kwargs)
+    with pytest.raises(TypeError, match="`packing` must be a fractalpore.Packing"):
+        fp.voxelize(np.zeros((3, 3)), 8)

@@ -1,3 +1,5 @@
 """Matplotlib figures used by the examples and reports; never imported by the core."""
 
-__all__: list[str] = []
+from ._images import image_slice
+
+__all__: list[str] = ["image_slice"]

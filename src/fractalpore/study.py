@@ -1,0 +1,282 @@
+"""Parameter sweeps over the whole chain, cached in one HDF5 file, resumable, local or on Dask.
+
+A sweep runs one *case function* over a list of cases.  A case is a dict of parameters (numbers
+and strings); the case function is a module-level function ``f(**case) -> dict`` whose result
+maps names to numbers or 1D arrays, and is a pure function of its parameters (they include
+the seed).  Each finished case is appended to the cache file at once, so a sweep that is
+killed restarts where it stopped: cases already in the cache are read back, never recomputed,
+and nothing finished is lost.
+
+Cache schema (format "fractalpore.study", version 1)::
+
+    /                       attrs: format, format_version
+    /cases/<key>            one group per finished case; key = sha1 of (function, parameters)
+        attrs: function, params (JSON), and every scalar result
+        datasets: every array result (1D float64)
+
+Every append rewrites the file through a temporary copy renamed over the old one, so a crash
+during a write leaves the previous, complete cache in place.  Case results are small (numbers
+and curves, no images), so the copy costs milliseconds.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from .io import FileFormatError, atomic_path, open_hdf5
+from ._validation import check_int
+
+__all__ = ["sweep", "StudyTable", "case_key", "fractal_case", "grid"]
+
+FORMAT = "fractalpore.study"
+FORMAT_VERSION = 1
+
+
+def case_key(function: Callable, params: dict) -> str:
+    """Stable identifier of a case: sha1 of the function's qualified name and sorted parameters."""
+    text = json.dumps({"function": f"{function.__module__}.{function.__qualname__}", "params": params}, sort_keys=True)
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+def grid(**axes) -> list[dict]:
+    """All combinations of the given parameter values, e.g. ``grid(D=[2.1, 2.5], mu=[0, 0.5], seed=[0, 1, 2])``."""
+    import itertools
+
+    names = list(axes)
+    values = [list(np.atleast_1d(axes[n]).tolist()) for n in names]
+    return [dict(zip(names, combo)) for combo in itertools.product(*values)]
+
+
+@dataclass(frozen=True)
+class StudyTable:
+    """The tidy result of a sweep: one row a case.
+
+    Attributes
+    ----------
+    columns : dict of str -> ndarray
+        Every case parameter and every scalar result, one entry per case, in case order.
+    curves : list of dict
+        The array results of each case (e.g. lacunarity against box size), in case order.
+    """
+
+    columns: dict
+    curves: list
+
+    def __len__(self) -> int:
+        return len(self.curves)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+    def to_csv(self, path) -> Path:
+        """Write the scalar columns as CSV (atomically)."""
+        path = Path(path)
+        names = list(self.columns)
+        with atomic_path(path) as tmp:
+            with open(tmp, "w") as f:
+                f.write(",".join(names) + "\n")
+                for i in range(len(self)):
+                    f.write(",".join(str(self.columns[n][i]) for n in names) + "\n")
+        return path
+
+    def to_dict(self) -> dict:
+        return {k: np.asarray(v).tolist() for k, v in self.columns.items()}
+
+
+def _read_cache(path: Path) -> dict[str, dict]:
+    if not path.exists():
+        return {}
+    out = {}
+    with open_hdf5(path) as f:
+        if f.attrs.get("format") != FORMAT:
+            raise FileFormatError(f"{path}: not a fractalpore study cache (format {f.attrs.get('format')!r})")
+        for key, grp in f.get("cases", {}).items():
+            result = {k: v for k, v in grp.attrs.items() if k not in ("function", "params")}
+            result.update({k: grp[k][()] for k in grp.keys()})
+            out[key] = {"params": json.loads(grp.attrs["params"]), "result": result}
+    return out
+
+
+def _append_cache(path: Path, key: str, function: Callable, params: dict, result: dict) -> None:
+    import h5py
+
+    with atomic_path(path) as tmp:
+        if path.exists():
+            shutil.copyfile(path, tmp)
+        with h5py.File(tmp, "a") as f:
+            f.attrs["format"] = FORMAT
+            f.attrs["format_version"] = FORMAT_VERSION
+            grp = f.require_group("cases").create_group(key)
+            grp.attrs["function"] = f"{function.__module__}.{function.__qualname__}"
+            grp.attrs["params"] = json.dumps(params, sort_keys=True)
+            for name, value in result.items():
+                arr = np.asarray(value)
+                if arr.ndim == 0:
+                    grp.attrs[name] = arr.item()
+                else:
+                    grp.create_dataset(name, data=arr.astype(np.float64))
+
+
+def _check_result(result, params) -> dict:
+    if not isinstance(result, dict):
+        raise TypeError(f"the case function must return a dict, got {type(result).__name__} for {params}")
+    for name, value in result.items():
+        arr = np.asarray(value)
+        if arr.ndim > 1 or not np.issubdtype(arr.dtype, np.number) and arr.dtype != np.bool_:
+            raise TypeError(f"result {name!r} of case {params} must be a number or a 1D numeric array")
+        if np.issubdtype(arr.dtype, np.floating) and not np.isfinite(arr).all():
+            raise ValueError(f"result {name!r} of case {params} is not finite: refusing to cache it")
+    return result
+
+
+def sweep(
+    function: Callable[..., dict],
+    cases: Iterable[dict],
+    cache,
+    client=None,
+    processes: int = 1,
+    progress: bool = True,
+) -> StudyTable:
+    """Run ``function(**case)`` for every case not yet in ``cache``; return every case's result.
+
+    Parameters
+    ----------
+    function : callable
+        A module-level (picklable) case function returning a dict of numbers and 1D arrays,
+        e.g. :func:`fractal_case`.
+    cases : iterable of dict
+        Parameters of each case (JSON-serialisable; include the seed).  Use :func:`grid`.
+    cache : str or Path
+        The HDF5 cache file (created if missing).  Its folder must exist.
+    client : dask.distributed.Client, optional
+        Run the missing cases on this Dask cluster instead of local processes.
+    processes : int
+        Local worker processes when no client is given (1: run in this process).
+    progress : bool
+        Show a progress bar over the cases.
+
+    Returns
+    -------
+    StudyTable
+        One row per case of ``cases``, in that order.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from fractalpore import study
+    >>> def square(x, seed):
+    ...     return {"y": float(x * x)}
+    >>> cache = pathlib.Path(tempfile.mkdtemp()) / "sweep.h5"
+    >>> study.sweep(square, study.grid(x=[1, 2, 3], seed=[0]), cache, progress=False)["y"].tolist()
+    [1.0, 4.0, 9.0]
+    """
+    from tqdm.auto import tqdm
+
+    cases = [dict(c) for c in cases]
+    processes = check_int("processes", processes, 1)
+    cache = Path(cache)
+    if not cache.parent.is_dir():
+        raise FileNotFoundError(f"`cache`: the folder {cache.parent} does not exist")
+    for c in cases:
+        try:
+            json.dumps(c)
+        except TypeError as exc:
+            raise TypeError(f"case parameters must be JSON-serialisable: {c} ({exc})") from None
+    keys = [case_key(function, c) for c in cases]
+    done = {k: v["result"] for k, v in _read_cache(cache).items()}
+    todo = [(k, c) for k, c in zip(keys, cases) if k not in done]
+    todo = list({k: c for k, c in todo}.items())  # a case listed twice is computed once
+    bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc="cases", disable=not progress)
+    try:
+        for key, params, result in _run(function, todo, client, processes):
+            result = _check_result(result, params)
+            _append_cache(cache, key, function, params, result)
+            done[key] = result
+            bar.update(1)
+    finally:
+        bar.close()
+    return _table(cases, [done[k] for k in keys])
+
+
+def _run(function, todo, client, processes):
+    if client is not None:
+        from dask.distributed import as_completed
+
+        futures = {client.submit(function, pure=False, **params): (key, params) for key, params in todo}
+        for future in as_completed(futures):
+            key, params = futures[future]
+            yield key, params, future.result()
+    elif processes > 1 and len(todo) > 1:
+        from concurrent.futures import ProcessPoolExecutor, as_completed as done_first
+
+        with ProcessPoolExecutor(max_workers=processes) as pool:
+            futures = {pool.submit(function, **params): (key, params) for key, params in todo}
+            for future in done_first(futures):
+                key, params = futures[future]
+                yield key, params, future.result()
+    else:
+        for key, params in todo:
+            yield key, params, function(**params)
+
+
+def _table(cases: list[dict], results: list[dict]) -> StudyTable:
+    scalar_names: list[str] = []
+    for c, r in zip(cases, results):
+        for name in list(c) + [n for n, v in r.items() if np.ndim(v) == 0]:
+            if name not in scalar_names:
+                scalar_names.append(name)
+    columns = {}
+    for name in scalar_names:
+        values = []
+        for c, r in zip(cases, results):
+            v = c.get(name, r.get(name, np.nan))
+            values.append(np.asarray(v).item() if np.ndim(v) == 0 else np.nan)
+        columns[name] = np.asarray(values)
+    curves = [{n: np.asarray(v) for n, v in r.items() if np.ndim(v) == 1} for r in results]
+    return StudyTable(columns=columns, curves=curves)
+
+
+def fractal_case(D: float, mu: float, seed: int, A: float = 8.0, n: int = 5000, voxels: int = 128) -> dict:
+    """One fractal packing through the whole chain: the study's row for (D, mu, A, seed).
+
+    Returns porosity (image and exact), D_bc and its R^2, lacunarity at the smallest and the
+    largest box, succolarity z+ at the largest box, Weibull eta (voxels and d_min units),
+    lambda and R^2, the run time of each step, and the curves (box sizes with counts,
+    lacunarity and succolarity values, the cumulative pore-size curve).
+    """
+    from .analysis import run_material
+
+    run = run_material(D=D, A=A, friction=mu, n=n, voxels=voxels, seed=seed, progress=False)
+    a = run.analysis
+    lac, suc, bc, psd, wb = a.lacunarity, a.succolarity, a.box_counting, a.pore_size_distribution, a.weibull
+    return {
+        "porosity": a.porosity,
+        "exact_porosity": run.exact_porosity,
+        "grains": run.packing.n,
+        "voxel_size": a.voxel_size,
+        "D_bc": bc.dimension,
+        "D_bc_r2": bc.r2,
+        "lacunarity_small": float(lac.values[0]),
+        "lacunarity_large": float(lac.values[-1]),
+        "succolarity": float(suc.values[-1]),
+        "eta": wb.eta,
+        "eta_dmin": wb.eta * a.voxel_size,
+        "lam": wb.lam,
+        "weibull_r2": wb.r2,
+        **{f"time_{name.replace(' ', '_')}": t for name, t in run.timings.items()},
+        "box_sizes": np.asarray(bc.sizes, float),
+        "box_counts": np.asarray(bc.counts, float),
+        "lacunarity_sizes": np.asarray(lac.sizes, float),
+        "lacunarity": np.asarray(lac.values, float),
+        "succolarity_sizes": np.asarray(suc.sizes, float),
+        "succolarity_values": np.asarray(suc.values, float),
+        "pore_radii": np.asarray(psd.radii, float),
+        "pore_cumulative": np.asarray(psd.cumulative, float),
+    }

@@ -1,0 +1,123 @@
+"""Sweeps: cached in one HDF5 file, resumable after a kill, identical locally and on Dask."""
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from fractalpore import study
+from fractalpore.io import FileFormatError
+
+# the case function lives in a module file so that worker processes can import it
+CASES_MODULE = textwrap.dedent(
+    '''
+    import os, pathlib
+    import numpy as np
+
+    def poly(x, seed, log_dir, die_at=None):
+        pathlib.Path(log_dir, f"ran-{x}-{seed}").touch()
+        if die_at is not None and x == die_at and not pathlib.Path(log_dir, "resumed").exists():
+            os._exit(9)  # a killed worker: no cleanup, no exception
+        rng = np.random.default_rng(seed)
+        return {"y": float(x * x), "noise": float(rng.random()), "curve": np.arange(3.0) * x}
+    '''
+)
+
+
+@pytest.fixture
+def cases_module(tmp_path, monkeypatch):
+    (tmp_path / "toy_cases.py").write_text(CASES_MODULE)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import importlib
+
+    import toy_cases
+
+    return importlib.reload(toy_cases)
+
+
+def test_sweep_returns_one_row_per_case_in_order(tmp_path, cases_module):
+    cases = study.grid(x=[3, 1, 2], seed=[0], log_dir=[str(tmp_path)])
+    table = study.sweep(cases_module.poly, cases, tmp_path / "s.h5", progress=False)
+    assert table["x"].tolist() == [3, 1, 2]
+    assert table["y"].tolist() == [9.0, 1.0, 4.0]
+    assert_allclose(table.curves[0]["curve"], [0, 3, 6])
+
+
+def test_cached_cases_are_never_recomputed(tmp_path, cases_module):
+    cases = study.grid(x=[1, 2], seed=[0, 1], log_dir=[str(tmp_path)])
+    first = study.sweep(cases_module.poly, cases, tmp_path / "s.h5", progress=False)
+    for f in tmp_path.glob("ran-*"):
+        f.unlink()
+    again = study.sweep(cases_module.poly, cases + study.grid(x=[5], seed=[0], log_dir=[str(tmp_path)]), tmp_path / "s.h5", progress=False)
+    assert sorted(f.name for f in tmp_path.glob("ran-*")) == ["ran-5-0"]
+    assert_allclose(again["noise"][:4], first["noise"])
+
+
+def test_killed_sweep_resumes_where_it_stopped_losing_nothing(tmp_path, cases_module):
+    script = textwrap.dedent(
+        f'''
+        import sys; sys.path.insert(0, {str(tmp_path)!r})
+        from fractalpore import study
+        import toy_cases
+        cases = study.grid(x=[1, 2, 3, 4], seed=[0], log_dir=[{str(tmp_path)!r}], die_at=[3])
+        study.sweep(toy_cases.poly, cases, {str(tmp_path / "s.h5")!r}, progress=False)
+        '''
+    )
+    killed = subprocess.run([sys.executable, "-c", script], capture_output=True)
+    assert killed.returncode == 9
+    ran_before = {f.name for f in tmp_path.glob("ran-*")}
+    assert ran_before == {"ran-1-0", "ran-2-0", "ran-3-0"}
+    for f in tmp_path.glob("ran-*"):
+        f.unlink()
+    (tmp_path / "resumed").touch()
+    cases = study.grid(x=[1, 2, 3, 4], seed=[0], log_dir=[str(tmp_path)], die_at=[3])
+    table = study.sweep(cases_module.poly, cases, tmp_path / "s.h5", progress=False)
+    assert {f.name for f in tmp_path.glob("ran-*")} == {"ran-3-0", "ran-4-0"}
+    assert table["y"].tolist() == [1.0, 4.0, 9.0, 16.0]
+    assert not list(tmp_path.glob("*.part"))
+
+
+def test_local_processes_give_the_same_table(tmp_path, cases_module):
+    cases = study.grid(x=[1, 2, 3], seed=[4], log_dir=[str(tmp_path)])
+    serial = study.sweep(cases_module.poly, cases, tmp_path / "a.h5", progress=False)
+    pooled = study.sweep(cases_module.poly, cases, tmp_path / "b.h5", processes=2, progress=False)
+    assert_allclose(serial["noise"], pooled["noise"])
+
+
+def test_dask_local_cluster_gives_the_same_table(tmp_path, cases_module):
+    distributed = pytest.importorskip("dask.distributed")
+    cases = study.grid(x=[1, 2, 3], seed=[4], log_dir=[str(tmp_path)])
+    serial = study.sweep(cases_module.poly, cases, tmp_path / "a.h5", progress=False)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            on_dask = study.sweep(cases_module.poly, cases, tmp_path / "b.h5", client=client, progress=False)
+    assert_allclose(serial["noise"], on_dask["noise"])
+    assert_allclose(on_dask["y"], [1, 4, 9])
+
+
+def test_csv_export_has_one_line_per_case(tmp_path, cases_module):
+    cases = study.grid(x=[1, 2], seed=[0], log_dir=[str(tmp_path)])
+    table = study.sweep(cases_module.poly, cases, tmp_path / "s.h5", progress=False)
+    lines = table.to_csv(tmp_path / "t.csv").read_text().splitlines()
+    assert lines[0].split(",")[:2] == ["x", "seed"] and len(lines) == 3
+
+
+def test_bad_results_and_foreign_caches_are_refused(tmp_path):
+    def nan_case(x):
+        return {"y": float("nan")}
+
+    with pytest.raises(ValueError, match="not finite: refusing to cache"):
+        study.sweep(nan_case, [{"x": 1}], tmp_path / "s.h5", progress=False)
+    import h5py
+
+    with h5py.File(tmp_path / "other.h5", "w") as f:
+        f["a"] = 1
+    with pytest.raises(FileFormatError, match="not a fractalpore study cache"):
+        study.sweep(nan_case, [{"x": 1}], tmp_path / "other.h5", progress=False)
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        study.sweep(nan_case, [{"x": 1}], tmp_path / "no" / "s.h5", progress=False)
+    with pytest.raises(TypeError, match="JSON-serialisable"):
+        study.sweep(nan_case, [{"x": np.float32(1)}], tmp_path / "s2.h5", progress=False)

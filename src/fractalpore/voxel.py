@@ -144,8 +144,8 @@ def _stamp_plane(plane, x, centers, radii, members, start, stop, hy, hz):
             w = np.sqrt(w2)
             k0 = max(int(np.ceil((cz - w) / hz - 0.5)), 0)
             k1 = min(int(np.floor((cz + w) / hz - 0.5)), nz - 1)
-            for kk in range(k0, k1 + 1):
-                plane[j, kk] = False
+            if k1 >= k0:
+                plane[j, k0 : k1 + 1] = False
 
 
 @nb.njit(cache=True, parallel=True)

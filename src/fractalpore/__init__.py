@@ -11,6 +11,7 @@ the user's unit (SI in the DEM); every random step takes ``seed``.
 
 from ._version import __version__
 from . import io, metrics, theory
+from . import swcc
 from ._fitting import FitError
 from .grains import FractalGradation, Groups
 from .packing import Packing
@@ -26,4 +27,5 @@ __all__ = [
     "io",
     "metrics",
     "theory",
+    "swcc",
 ]

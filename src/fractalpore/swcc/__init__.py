@@ -1,0 +1,33 @@
+"""Soil-water characteristic curves: the study's Weibull SWCC, the classic models, UNSODA.
+
+Models are plain vectorised functions theta(psi) (suction psi >= 0, any unit), :func:`fit`
+fits any of them to measured points, :func:`unsoda` loads the UNSODA 2.0 samples shipped with
+the package, :func:`from_pore_sizes` turns a pore size distribution into a drying curve by
+Young-Laplace, and :func:`fit_gradation` finds the fractal law of a measured grading.
+"""
+
+from ._capillary import CM_WATER_PER_PA, WATER_SURFACE_TENSION, CapillarySWCC, from_pore_sizes
+from ._fit import MODELS, SWCCFit, fit, model_function
+from ._gradation import GradationFit, fit_gradation
+from ._models import assouline, brooks_corey, kosugi, van_genuchten, weibull
+from ._unsoda import UnsodaSample, unsoda
+
+__all__ = [
+    "CM_WATER_PER_PA",
+    "CapillarySWCC",
+    "GradationFit",
+    "MODELS",
+    "SWCCFit",
+    "UnsodaSample",
+    "WATER_SURFACE_TENSION",
+    "assouline",
+    "brooks_corey",
+    "fit",
+    "fit_gradation",
+    "from_pore_sizes",
+    "kosugi",
+    "model_function",
+    "unsoda",
+    "van_genuchten",
+    "weibull",
+]

@@ -1,0 +1,149 @@
+"""The SWCC that a pore size distribution implies through Young-Laplace (PAPER Eq. 47-48).
+
+Under the local-equilibrium assumption of the study, at suction psi every pore of radius
+below r* = 2 T_s cos(gamma) / psi is full of water and every larger one is drained, so the
+effective saturation is the pore-volume fraction with pore size below r*: Se(psi) = F(r*).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import as_finite_array, check_real
+
+__all__ = ["CapillarySWCC", "from_pore_sizes", "WATER_SURFACE_TENSION", "CM_WATER_PER_PA"]
+
+#: Surface tension of water against air at 20 degC, N/m.
+WATER_SURFACE_TENSION = 0.0728
+
+#: Suction head in cm of water per pascal: 100 / (rho_w g), rho_w = 998.2 kg/m^3 (20 degC),
+#: g = 9.80665 m/s^2; multiply a suction in Pa by it to compare with UNSODA's cm.
+CM_WATER_PER_PA = 100.0 / (998.2 * 9.80665)
+
+
+@dataclass(frozen=True)
+class CapillarySWCC:
+    """Effective saturation against suction from a pore size distribution.
+
+    Attributes
+    ----------
+    psi_pa : ndarray
+        Suction at which each pore size empties, Pa, ascending (largest pores first).
+    saturation : ndarray
+        Effective saturation Se just below each suction: the pore-volume fraction with pore
+        size <= the radius that empties there.  Descends from 1.
+    radius_m : ndarray
+        The pore radius (m) matching each suction, descending.
+    surface_tension : float
+        T_s, N/m.
+    contact_angle : float
+        gamma, degrees.
+    """
+
+    psi_pa: np.ndarray
+    saturation: np.ndarray
+    radius_m: np.ndarray
+    surface_tension: float
+    contact_angle: float
+
+    @property
+    def psi_cm(self) -> np.ndarray:
+        """The suctions as a head of water, cm (UNSODA's unit)."""
+        return self.psi_pa * CM_WATER_PER_PA
+
+    def saturation_at(self, psi_pa) -> np.ndarray:
+        """Se at arbitrary suctions (Pa): the pore-volume fraction with pore size <= 2 T cos(gamma)/psi.
+
+        The distribution is a step function of pore size, so Se is one of the listed values:
+        1 below the suction that empties the largest pore, 0 above the one of the smallest.
+        """
+        psi = as_finite_array("psi_pa", psi_pa)
+        if np.any(psi < 0):
+            raise ValueError("`psi_pa` must be a suction >= 0")
+        # number of listed suctions <= psi: those pores are drained
+        k = np.searchsorted(self.psi_pa, psi, side="right")
+        drained_to = np.concatenate([[1.0], self.saturation[1:], [0.0]])
+        return drained_to[k]
+
+    def to_dict(self) -> dict:
+        return {
+            "psi_pa": self.psi_pa.tolist(),
+            "saturation": self.saturation.tolist(),
+            "radius_m": self.radius_m.tolist(),
+            "surface_tension": self.surface_tension,
+            "contact_angle": self.contact_angle,
+        }
+
+
+def _radii_and_cumulative(psd):
+    if hasattr(psd, "radii") and hasattr(psd, "cumulative"):
+        radii, cumulative = psd.radii, psd.cumulative
+    else:
+        try:
+            radii, cumulative = psd
+        except (TypeError, ValueError):
+            raise TypeError(
+                "`psd` must be a PoreSizeDistribution (with .radii and .cumulative) "
+                f"or a pair (radii, cumulative), got {type(psd).__name__}"
+            ) from None
+    radii = as_finite_array("psd.radii", radii, ndim=1)
+    cumulative = as_finite_array("psd.cumulative", cumulative, shape=(radii.size,))
+    if radii.size == 0:
+        raise ValueError("`psd` must hold at least one pore size")
+    if radii[0] <= 0 or np.any(np.diff(radii) <= 0):
+        raise ValueError("`psd.radii` must be positive pore radii (voxels) in strictly ascending order")
+    if cumulative[0] < 0 or np.any(np.diff(cumulative) < 0):
+        raise ValueError("`psd.cumulative` must be a non-decreasing pore-volume fraction >= 0")
+    if abs(cumulative[-1] - 1.0) > 1e-6:
+        raise ValueError(f"`psd.cumulative` must end at 1 (all the pore volume), got {cumulative[-1]!r}")
+    return radii, cumulative
+
+
+def from_pore_sizes(psd, voxel_size, surface_tension=WATER_SURFACE_TENSION, contact_angle=0.0) -> CapillarySWCC:
+    """The drying SWCC a pore size distribution implies: psi = 2 T_s cos(gamma) / r (Eq. 47-48).
+
+    Parameters
+    ----------
+    psd : PoreSizeDistribution or (radii, cumulative)
+        Pore radii in voxels (strictly ascending, > 0) and the cumulative pore-volume fraction
+        with pore size <= each radius (non-decreasing, ending at 1), as returned by
+        ``fp.metrics.pore_size_distribution``.
+    voxel_size : float
+        Voxel edge length, metres (> 0).
+    surface_tension : float, optional
+        T_s in N/m (> 0); default water at 20 degC.
+    contact_angle : float, optional
+        gamma in degrees, in [0, 90): 90 and above would hold no capillary water.
+
+    Returns
+    -------
+    CapillarySWCC
+        Suctions in Pa (``psi_cm`` for cm of water); Se is F(r) at r = C/psi.  For the water
+        content of a packing of porosity phi, theta = phi * Se (theta_r = 0, theta_s = phi).
+
+    Examples
+    --------
+    A pore of 10 voxels of 1 micrometre (r = 10 um) empties at 2 * 0.0728 / 1e-5 = 14560 Pa:
+
+    >>> from fractalpore import swcc
+    >>> c = swcc.from_pore_sizes(([5.0, 10.0], [0.4, 1.0]), voxel_size=1e-6)
+    >>> c.psi_pa.round(1), c.saturation
+    (array([14560., 29120.]), array([1. , 0.4]))
+    >>> swcc.from_pore_sizes(([5.0, 10.0], [0.4, 1.0]), 1e-6).saturation_at([1e4, 2e4, 3e4])
+    array([1. , 0.4, 0. ])
+    """
+    radii, cumulative = _radii_and_cumulative(psd)
+    voxel_size = check_real("voxel_size", voxel_size, 0.0, low_inclusive=False)
+    surface_tension = check_real("surface_tension", surface_tension, 0.0, low_inclusive=False)
+    contact_angle = check_real("contact_angle", contact_angle, 0.0, 90.0, high_inclusive=False)
+    c = 2.0 * surface_tension * np.cos(np.radians(contact_angle))
+    radius_m = radii[::-1] * voxel_size
+    return CapillarySWCC(
+        psi_pa=c / radius_m,
+        saturation=cumulative[::-1].copy(),
+        radius_m=radius_m,
+        surface_tension=surface_tension,
+        contact_angle=contact_angle,
+    )

@@ -1,0 +1,388 @@
+"""Bounded least-squares fits of the SWCC models to measured (psi, theta) points.
+
+Every model is theta = theta_r + (theta_s - theta_r) Se(psi; shape), linear in
+(theta_r, theta_s) once the shape parameters are fixed.  The fit uses that twice:
+
+1. a grid over the shape parameters (log-spaced over the measured suction range), where the
+   best bounded (theta_r, theta_s) of each grid point is solved in closed form, all grid
+   points at once (variable projection); this finds the basin of the global minimum without
+   any user-supplied starting values;
+2. ``scipy.optimize.least_squares`` (trust region reflective, bounds) on all parameters,
+   from the best grid point, then from the next best ones if a start fails to converge.
+
+The shape parameters are optimised as logarithms (and 1/psi_L for Assouline), so that
+suction scales spanning decades are equally well resolved.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .._fitting import FitError, r_squared
+from .._validation import as_finite_array, check_choice, check_int
+from . import _models
+
+__all__ = ["SWCCFit", "fit", "MODELS", "model_function"]
+
+
+@dataclass(frozen=True)
+class SWCCFit:
+    """A fitted SWCC.
+
+    Attributes
+    ----------
+    model : str
+        One of :data:`MODELS`.
+    params : dict[str, float]
+        Fitted parameters keyed by the model function's argument names (e.g. weibull:
+        theta_r, theta_s, a, lam), suctions in the unit of the fitted ``psi``.
+        Assouline's ``psi_L`` may be ``inf`` (the fit then is the Weibull Eq. 49).
+    r2 : float
+        1 - SS_res/SS_tot on theta.
+    rmse : float
+        sqrt(SS_res / n), in units of theta (cm^3/cm^3).
+    aic : float
+        n ln(SS_res/n) + 2k with k the number of free parameters (SS_res/n floored at 1e-30).
+    converged : bool
+        True when the optimiser met its tolerance (False: it stopped at its evaluation limit
+        from every start; the parameters are then the best ones found).
+    n_points : int
+        Number of (psi, theta) points fitted.
+    n_free : int
+        Number of parameters that were free (not held by equal bounds).
+    """
+
+    model: str
+    params: dict
+    r2: float
+    rmse: float
+    aic: float
+    converged: bool
+    n_points: int
+    n_free: int
+
+    def predict(self, psi) -> np.ndarray:
+        """theta at the suctions ``psi`` (same unit as the fitted data)."""
+        return model_function(self.model)(psi, **self.params)
+
+    def to_dict(self) -> dict:
+        return {
+            "model": self.model,
+            "params": dict(self.params),
+            "r2": self.r2,
+            "rmse": self.rmse,
+            "aic": self.aic,
+            "converged": self.converged,
+            "n_points": self.n_points,
+            "n_free": self.n_free,
+        }
+
+
+@dataclass(frozen=True)
+class _ShapeParam:
+    name: str
+    kind: str  # "log": z = ln p;  "log_excess": z = ln(p - 1);  "reciprocal": z = 1/p
+
+
+@dataclass(frozen=True)
+class _Model:
+    function: Callable
+    se: Callable
+    shape: tuple
+    default_bounds: Callable  # (psi_lo, psi_hi) -> list of native (lo, hi) per shape parameter
+    grid: Callable  # (psi_lo, psi_hi) -> tuple of native arrays, one per shape parameter
+    starts: int = 1  # converged refinements kept by default (see `fit`)
+    names: tuple = field(init=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "names", ("theta_r", "theta_s") + tuple(p.name for p in self.shape))
+
+
+def _to_z(kind, p):
+    p = np.asarray(p, dtype=np.float64)
+    with np.errstate(divide="ignore"):
+        if kind == "log":
+            return np.log(p)
+        if kind == "log_excess":
+            return np.log(p - 1.0)
+        return 1.0 / p
+
+
+def _from_z(kind, z):
+    if kind == "log":
+        return np.exp(z)
+    if kind == "log_excess":
+        return 1.0 + np.exp(z)
+    with np.errstate(divide="ignore", over="ignore"):
+        return 1.0 / z
+
+
+def _grid2(first, second):
+    u, v = np.meshgrid(first, second, indexing="ij")
+    return u.ravel(), v.ravel()
+
+
+def _scale_grid(psi_lo, psi_hi, n=40):
+    # suction scales from a decade below the first measured suction to a decade above the last
+    return np.geomspace(psi_lo / 10.0, psi_hi * 10.0, n)
+
+
+_EXPONENTS = np.geomspace(0.03, 10.0, 30)
+
+
+def _assouline_grid(psi_lo, psi_hi):
+    a = np.geomspace(psi_lo / 10.0, psi_hi * 10.0, 30)
+    lam = np.geomspace(0.03, 10.0, 24)
+    frac = np.array([0.0, 0.01, 0.05, 0.15, 0.3, 0.5, 0.75, 0.95])  # psi_max / psi_L
+    A, L, F = np.meshgrid(a, lam, frac, indexing="ij")
+    with np.errstate(divide="ignore"):
+        psi_L = psi_hi / F.ravel()
+    return A.ravel() ** L.ravel(), L.ravel(), psi_L
+
+
+MODEL_SPECS = {
+    "weibull": _Model(
+        _models.weibull,
+        _models._se_weibull,
+        (_ShapeParam("a", "log"), _ShapeParam("lam", "log")),
+        lambda lo, hi: [(lo * 1e-3, hi * 1e3), (1e-3, 50.0)],
+        lambda lo, hi: _grid2(_scale_grid(lo, hi), _EXPONENTS),
+    ),
+    "van_genuchten": _Model(
+        _models.van_genuchten,
+        _models._se_van_genuchten,
+        (_ShapeParam("alpha", "log"), _ShapeParam("n", "log_excess")),
+        lambda lo, hi: [(1e-3 / hi, 1e3 / lo), (1.0, 50.0)],
+        lambda lo, hi: _grid2(1.0 / _scale_grid(lo, hi), 1.0 + _EXPONENTS),
+    ),
+    "brooks_corey": _Model(
+        _models.brooks_corey,
+        _models._se_brooks_corey,
+        (_ShapeParam("psi_b", "log"), _ShapeParam("lam", "log")),
+        lambda lo, hi: [(lo * 1e-3, hi), (1e-3, 50.0)],
+        lambda lo, hi: _grid2(np.geomspace(lo / 10.0, hi, 50), _EXPONENTS),
+        # the kink at psi_b leaves one local minimum per interval between measured suctions:
+        # on the 684 UNSODA curves 4 starts raise R^2 on 39 of them (by up to 0.0025), 6 on no more
+        starts=4,
+    ),
+    "kosugi": _Model(
+        _models.kosugi,
+        _models._se_kosugi,
+        (_ShapeParam("h_m", "log"), _ShapeParam("sigma", "log")),
+        lambda lo, hi: [(lo * 1e-3, hi * 1e3), (1e-2, 20.0)],
+        lambda lo, hi: _grid2(_scale_grid(lo, hi), np.geomspace(0.05, 10.0, 30)),
+    ),
+    "assouline": _Model(
+        _models.assouline,
+        _models._se_assouline,
+        (_ShapeParam("xi", "log"), _ShapeParam("lam", "log"), _ShapeParam("psi_L", "reciprocal")),
+        lambda lo, hi: [(0.0, np.inf), (1e-3, 50.0), (hi, np.inf)],
+        _assouline_grid,
+    ),
+}
+
+#: The model names accepted by :func:`fit`.
+MODELS = tuple(MODEL_SPECS)
+
+
+def model_function(model: str) -> Callable:
+    """The public model function (e.g. :func:`weibull`) for a model name."""
+    return MODEL_SPECS[check_choice("model", model, MODELS)].function
+
+
+def _box_lsq(se, y, r_lo, r_hi, s_lo, s_hi):
+    """Best theta_r in [r_lo, r_hi], theta_s in [s_lo, s_hi] for each row of ``se``, and its SSE.
+
+    Minimises ||y - r (1 - Se) - s Se||^2, a convex quadratic in (r, s): its minimum on the box
+    is the unconstrained one when that is inside, otherwise the best of the four edge minima.
+    """
+    p = 1.0 - se
+    saa = np.einsum("gi,gi->g", p, p)
+    sbb = np.einsum("gi,gi->g", se, se)
+    sab = np.einsum("gi,gi->g", p, se)
+    say = p @ y
+    sby = se @ y
+    syy = float(y @ y)
+
+    def sse(r, s):
+        return syy - 2.0 * (r * say + s * sby) + r * r * saa + 2.0 * r * s * sab + s * s * sbb
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        det = saa * sbb - sab * sab
+        ok = det > 1e-12 * saa * sbb
+        r_in = np.where(ok, (say * sbb - sby * sab) / det, np.nan)
+        s_in = np.where(ok, (sby * saa - say * sab) / det, np.nan)
+        ok &= (r_in >= r_lo) & (r_in <= r_hi) & (s_in >= s_lo) & (s_in <= s_hi)
+        candidates = [(np.where(ok, r_in, r_lo), np.where(ok, s_in, s_lo), np.where(ok, 0.0, np.inf))]
+        for r_edge in (r_lo, r_hi):
+            s = np.clip(np.where(sbb > 0, (sby - r_edge * sab) / sbb, s_lo), s_lo, s_hi)
+            candidates.append((np.full_like(s, r_edge), s, 0.0))
+        for s_edge in (s_lo, s_hi):
+            r = np.clip(np.where(saa > 0, (say - s_edge * sab) / saa, r_lo), r_lo, r_hi)
+            candidates.append((r, np.full_like(r, s_edge), 0.0))
+    best_r, best_s, best = candidates[0][0], candidates[0][1], np.full(se.shape[0], np.inf)
+    for r, s, penalty in candidates:
+        value = sse(r, s) + penalty
+        better = value < best
+        best = np.where(better, value, best)
+        best_r = np.where(better, r, best_r)
+        best_s = np.where(better, s, best_s)
+    return best_r, best_s, best
+
+
+def _resolve_bounds(spec: _Model, bounds, theta, psi_lo, psi_hi):
+    native = [(0.0, float(theta.min())), (float(theta.max()), 1.0)] + spec.default_bounds(psi_lo, psi_hi)
+    if bounds is not None:
+        if not isinstance(bounds, dict):
+            raise TypeError(f"`bounds` must be a dict {{parameter name: (low, high)}}, got {type(bounds).__name__}")
+        for name, pair in bounds.items():
+            if name not in spec.names:
+                raise ValueError(f"`bounds` has an unknown parameter {name!r}; the parameters are {spec.names}")
+            try:
+                lo, hi = (float(v) for v in pair)
+            except (TypeError, ValueError):
+                raise TypeError(f"`bounds[{name!r}]` must be a pair (low, high) of numbers, got {pair!r}") from None
+            if np.isnan(lo) or np.isnan(hi) or not lo <= hi:
+                raise ValueError(f"`bounds[{name!r}]` must have low <= high, got ({lo}, {hi})")
+            native[spec.names.index(name)] = (lo, hi)
+    for name, (lo, hi) in zip(spec.names[:2], native[:2]):
+        if lo < 0.0 or hi > 1.0:
+            raise ValueError(f"`bounds[{name!r}]` must lie in [0, 1] (a volumetric water content), got ({lo}, {hi})")
+    for p, (lo, hi) in zip(spec.shape, native[2:]):
+        floor = 1.0 if p.kind == "log_excess" else 0.0
+        if lo < floor or hi <= floor:
+            raise ValueError(f"`bounds[{p.name!r}]` must lie in ({floor:g}, inf], got ({lo}, {hi})")
+    z_lo = np.array([b[0] for b in native[:2]] + [0.0] * len(spec.shape))
+    z_hi = np.array([b[1] for b in native[:2]] + [0.0] * len(spec.shape))
+    for i, (p, (lo, hi)) in enumerate(zip(spec.shape, native[2:]), start=2):
+        a, b = _to_z(p.kind, lo), _to_z(p.kind, hi)
+        z_lo[i], z_hi[i] = min(a, b), max(a, b)
+    return z_lo, z_hi
+
+
+def _shape_from_z(spec, z):
+    return [_from_z(p.kind, z[i]) for i, p in enumerate(spec.shape)]
+
+
+def fit(psi, theta, model: str = "weibull", bounds: dict | None = None, *, starts: int | None = None) -> SWCCFit:
+    """Fit an SWCC model to measured points by bounded nonlinear least squares on theta.
+
+    Parameters
+    ----------
+    psi : array_like of shape (n,)
+        Matric suction >= 0 (any unit; psi = 0, saturation, is a valid point).  Fitted
+        suction parameters come out in the same unit.
+    theta : array_like of shape (n,)
+        Volumetric water content in [0, 1] at each suction.
+    model : {"weibull", "van_genuchten", "brooks_corey", "kosugi", "assouline"}
+        The model function of the same name in :mod:`fractalpore.swcc`.
+    bounds : dict, optional
+        ``{parameter: (low, high)}`` in the model's own parameters and units, replacing the
+        defaults: theta_r in [0, min theta], theta_s in [max theta, 1], suction scales within
+        three decades of the measured suctions, exponents in [1e-3, 50] (Kosugi sigma in
+        [0.01, 20], van Genuchten n in (1, 50]), Assouline psi_L in [max psi, inf].  Equal
+        bounds hold a parameter fixed (e.g. ``{"theta_s": (phi, phi)}``).
+
+    Returns
+    -------
+    SWCCFit
+
+    Raises
+    ------
+    ValueError
+        Fewer points than free parameters, no positive suction, a negative suction, a water
+        content outside [0, 1], or bad bounds.
+    FitError
+        When no start gives a finite fit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fractalpore import swcc
+    >>> psi = np.array([0, 10, 30, 100, 300, 1000, 3000, 15000.0])
+    >>> theta = swcc.weibull(psi, 0.05, 0.42, a=120.0, lam=0.9)
+    >>> f = swcc.fit(psi, theta, "weibull")
+    >>> round(f.params["a"], 3), round(f.params["lam"], 4), f.r2 > 0.999999
+    (120.0, 0.9, True)
+    """
+    spec = MODEL_SPECS[check_choice("model", model, MODELS)]
+    starts = spec.starts if starts is None else check_int("starts", starts, 1)
+    psi = as_finite_array("psi", psi, ndim=1)
+    theta = as_finite_array("theta", theta, shape=(psi.size,))
+    if np.any(psi < 0):
+        raise ValueError("`psi` must be a suction >= 0 (psi = 0 is saturation), found a negative value")
+    if np.any((theta < 0) | (theta > 1)):
+        raise ValueError("`theta` must be a volumetric water content in [0, 1]")
+    positive = psi[psi > 0]
+    if positive.size == 0:
+        raise ValueError("`psi` must hold at least one positive suction to fit a curve")
+    psi_lo, psi_hi = float(positive.min()), float(positive.max())
+    z_lo, z_hi = _resolve_bounds(spec, bounds, theta, psi_lo, psi_hi)
+    free = z_lo < z_hi
+    n_free = int(free.sum())
+    if psi.size < n_free:
+        raise ValueError(
+            f"`psi` and `theta` must hold at least as many points as free parameters: "
+            f"{model} has {n_free} free parameters, got {psi.size} points"
+        )
+    log_psi = _models._log_suction(psi)
+
+    # 1. grid over the shape parameters, (theta_r, theta_s) solved exactly at each point
+    grid = spec.grid(psi_lo, psi_hi)
+    zg = np.stack([np.clip(_to_z(p.kind, g), z_lo[i], z_hi[i]) for i, (p, g) in enumerate(zip(spec.shape, grid), 2)])
+    se = spec.se(log_psi[None, :], *[_from_z(p.kind, zg[i])[:, None] for i, p in enumerate(spec.shape)])
+    r, s, sse = _box_lsq(se, theta, z_lo[0], z_hi[0], z_lo[1], z_hi[1])
+    sse = np.where(np.isfinite(sse), sse, np.inf)
+    order = np.argsort(sse, kind="stable")
+
+    # 2. local refinement of all free parameters from the best grid points
+    def residual(x, base):
+        z = base.copy()
+        z[free] = x
+        shape = _shape_from_z(spec, z[2:])
+        return z[0] + (z[1] - z[0]) * spec.se(log_psi, *shape) - theta
+
+    best, n_converged = None, 0
+    for k in order[: starts + 4]:
+        if not np.isfinite(sse[k]):
+            break
+        z0 = np.concatenate([[r[k], s[k]], zg[:, k]])
+        z0 = np.where(free, z0, z_lo)
+        if n_free:
+            result = least_squares(
+                residual, z0[free], args=(z0,), bounds=(z_lo[free], z_hi[free]), method="trf",
+                x_scale=1.0, ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=200 * (n_free + 1),
+            )
+            z = z0.copy()
+            z[free] = result.x
+            ok, fun = result.status > 0, result.fun
+        else:
+            z, ok, fun = z0, True, residual(np.empty(0), z0)
+        value = float(fun @ fun)
+        if np.isfinite(value) and (best is None or (ok, -value) > (best[1], -best[2])):
+            best = (z, ok, value)
+        n_converged += ok
+        if n_converged == starts:
+            break
+    if best is None:
+        raise FitError(f"the {model} fit gave no finite curve from any start; check the data and `bounds`")
+    z, converged, ss_res = best
+    shape = _shape_from_z(spec, z[2:])
+    params = {"theta_r": float(z[0]), "theta_s": float(z[1])}
+    params.update({p.name: float(v) for p, v in zip(spec.shape, shape)})
+    fitted = z[0] + (z[1] - z[0]) * spec.se(log_psi, *shape)
+    n = psi.size
+    return SWCCFit(
+        model=model,
+        params=params,
+        r2=r_squared(theta, fitted),
+        rmse=float(np.sqrt(ss_res / n)),
+        aic=float(n * np.log(max(ss_res / n, 1e-30)) + 2 * n_free),
+        converged=bool(converged),
+        n_points=n,
+        n_free=n_free,
+    )

@@ -12,6 +12,7 @@ the user's unit (SI in the DEM); every random step takes ``seed``.
 from ._version import __version__
 from . import io, metrics, theory
 from . import swcc
+from . import fractals
 from ._fitting import FitError
 from .grains import FractalGradation, Groups
 from .packing import Packing
@@ -28,4 +29,5 @@ __all__ = [
     "metrics",
     "theory",
     "swcc",
+    "fractals",
 ]

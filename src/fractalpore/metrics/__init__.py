@@ -4,5 +4,10 @@ Each function takes the image first and returns a number or a frozen result data
 """
 
 from ._porosity import porosity, porosity_profile
+from ._boxcount import BoxCounting, box_counting
+from ._lacunarity import Lacunarity, lacunarity
+from ._scaling import scaling_range
+from ._succolarity import Succolarity, succolarity
 
 __all__ = ["porosity", "porosity_profile"]
+__all__ += ["BoxCounting", "box_counting", "Lacunarity", "lacunarity", "scaling_range", "Succolarity", "succolarity"]

@@ -1,5 +1,7 @@
 """Matplotlib figures used by the examples and reports; never imported by the core."""
 
 from ._images import image_slice
+from ._fractal import box_counting_plot, lacunarity_plot, succolarity_plot
 
 __all__: list[str] = ["image_slice"]
+__all__ += ["box_counting_plot", "lacunarity_plot", "succolarity_plot"]

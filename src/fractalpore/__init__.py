@@ -13,6 +13,7 @@ from ._version import __version__
 from . import io, metrics, theory
 from . import swcc
 from . import fractals
+from . import fit
 from ._fitting import FitError
 from .grains import FractalGradation, Groups
 from .packing import Packing
@@ -30,4 +31,5 @@ __all__ = [
     "theory",
     "swcc",
     "fractals",
+    "fit",
 ]

@@ -1,0 +1,320 @@
+"""Fits of the study's laws: the Weibull pore size curve (Eq. 44) and the empirical relations.
+
+Liu & Jeng 2019 fit the cumulative pore size curve by F(r) = 1 - exp(-(r/eta)^lam) (Eq. 44)
+and relate the results of a sweep over (D, mu) by six one-regressor laws (Eq. 34, 37, 38, 42,
+45, 46).  :func:`weibull` refits the first on any curve and :func:`empirical_relations` the
+others on any table of results.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Callable, Mapping
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ._fitting import FitError, r_squared
+from ._validation import as_finite_array
+
+__all__ = ["WeibullFit", "weibull", "EmpiricalLaw", "EmpiricalRelations", "empirical_relations"]
+
+
+@dataclass(frozen=True)
+class WeibullFit:
+    """Least-squares fit of F(r) = 1 - exp(-(r/eta)^lam) (Eq. 44).
+
+    Attributes
+    ----------
+    eta : float
+        Scale parameter, in the units of ``r`` (F(eta) = 1 - 1/e).
+    lam : float
+        Shape parameter (dimensionless), the slope of the Weibull probability plot.
+    r2 : float
+        1 - SS_res/SS_tot on F itself (not on the linearised axes).
+    rmse : float
+        Root-mean-square residual of F.
+    max_error : float
+        Largest |F - F_fit| over the points (the Kolmogorov-Smirnov distance on them).
+    n_points : int
+        Number of points fitted.
+    """
+
+    eta: float
+    lam: float
+    r2: float
+    rmse: float
+    max_error: float
+    n_points: int
+
+    def cdf(self, r) -> np.ndarray:
+        """The fitted F at radii ``r`` (same units as the fitted radii)."""
+        r = np.asarray(r, dtype=np.float64)
+        return _weibull_cdf(r, self.eta, self.lam)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _weibull_cdf(r, eta, lam):
+    return -np.expm1(-((np.maximum(r, 0.0) / eta) ** lam))
+
+
+def weibull(r, F) -> WeibullFit:
+    """Fit the two-parameter Weibull curve F(r) = 1 - exp(-(r/eta)^lam) (Eq. 44).
+
+    Parameters
+    ----------
+    r : array_like of float, shape (n,)
+        Radii >= 0, increasing (e.g. ``PoreSizeDistribution.radii``).
+    F : array_like of float, shape (n,)
+        Cumulative fractions in [0, 1], non-decreasing along ``r``.
+
+    Returns
+    -------
+    WeibullFit
+
+    Raises
+    ------
+    ValueError
+        Fewer than three distinct radii, fewer than two points with 0 < F < 1 (no curve to
+        fit), radii not increasing or F decreasing, values out of range.
+    FitError
+        The least-squares solver did not converge.
+
+    Notes
+    -----
+    Bounded nonlinear least squares on F itself (``scipy.optimize.least_squares``, eta and
+    lam > 0, every point weighted alike, as the study fitted its curves), started from the
+    linearised probability plot ln(-ln(1 - F)) = lam ln r - lam ln eta over the points with
+    0 < F < 1 and r > 0.  The linearised fit is only the start: it weights the tails far more
+    than the curve does.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fractalpore import fit
+    >>> r = np.linspace(0.5, 10, 40)
+    >>> w = fit.weibull(r, 1 - np.exp(-(r / 3.0) ** 2.5))
+    >>> round(w.eta, 6), round(w.lam, 6), w.r2 > 0.999999
+    (3.0, 2.5, True)
+    """
+    r = as_finite_array("r", r, ndim=1)
+    F = as_finite_array("F", F, shape=(r.size,))
+    if np.unique(r).size < 3:
+        raise ValueError(f"`r` needs at least three distinct radii to fit two parameters, got {np.unique(r).size}")
+    if np.any(r < 0):
+        raise ValueError("`r` must be >= 0")
+    if np.any(np.diff(r) < 0):
+        raise ValueError("`r` must be increasing (sort the curve first)")
+    if np.any((F < 0) | (F > 1)):
+        raise ValueError("`F` must lie in [0, 1] (a cumulative fraction)")
+    if np.any(np.diff(F) < 0):
+        raise ValueError("`F` must be non-decreasing along `r` (a cumulative curve)")
+    inner = (F > 0) & (F < 1) & (r > 0)
+    if np.count_nonzero(inner) < 2 or np.unique(r[inner]).size < 2:
+        raise ValueError("the curve needs at least two points with 0 < F < 1 at distinct radii > 0")
+
+    # start: the probability plot, ln(-ln(1 - F)) against ln r
+    x = np.log(r[inner])
+    y = np.log(-np.log1p(-F[inner]))
+    slope, intercept = np.polyfit(x, y, 1)
+    lam0 = slope if slope > 0 else 1.0
+    eta0 = float(np.exp(-intercept / slope)) if slope > 0 else float(np.median(r[inner]))
+    eta0 = min(max(eta0, r[inner].min() * 1e-3), r.max() * 1e3)
+
+    def residual(p):
+        return _weibull_cdf(r, p[0], p[1]) - F
+
+    def jacobian(p):
+        eta, lam = p
+        z = np.maximum(r, 0.0) / eta
+        with np.errstate(divide="ignore", invalid="ignore"):
+            zl = np.where(z > 0, z**lam, 0.0)
+            logz = np.where(z > 0, np.log(np.where(z > 0, z, 1.0)), 0.0)
+        e = np.exp(-zl)
+        return np.column_stack([-e * zl * lam / eta, e * zl * logz])
+
+    sol = least_squares(
+        residual, x0=[eta0, lam0], jac=jacobian, bounds=([1e-300, 1e-6], [np.inf, np.inf]),
+        x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000,
+    )
+    if not sol.success or not np.all(np.isfinite(sol.x)):
+        raise FitError(f"the Weibull fit did not converge ({sol.message}); check that F is a cumulative curve")
+    eta, lam = (float(v) for v in sol.x)
+    fitted = _weibull_cdf(r, eta, lam)
+    res = fitted - F
+    return WeibullFit(
+        eta=eta,
+        lam=lam,
+        r2=r_squared(F, fitted),
+        rmse=float(np.sqrt(np.mean(res**2))),
+        max_error=float(np.max(np.abs(res))),
+        n_points=int(r.size),
+    )
+
+
+@dataclass(frozen=True)
+class EmpiricalLaw:
+    """One refitted law: ``target = intercept + slope * regressor``.
+
+    Attributes
+    ----------
+    equation : str
+        The study's equation number, e.g. "Eq. 45".
+    target : str
+        The table key of the fitted quantity.
+    regressor : str
+        The regressor as a formula of the table keys, e.g. "porosity / D".
+    intercept, slope : float
+        The fitted coefficients (intercept 0 when fitted through the origin).
+    r2 : float
+        1 - SS_res/SS_tot on the target.
+    rmse : float
+        Root-mean-square residual, in the target's units.
+    n : int
+        Number of rows fitted.
+    """
+
+    equation: str
+    target: str
+    regressor: str
+    intercept: float
+    slope: float
+    r2: float
+    rmse: float
+    n: int
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class EmpiricalRelations:
+    """The study's empirical laws refitted on a table; a law whose columns are missing is None.
+
+    Attributes (each an :class:`EmpiricalLaw` or None)
+    ----------
+    eta : Weibull scale, ``eta ~ porosity / D`` (Eq. 45).
+    lam : Weibull shape, ``lam ~ exp(D / sqrt(porosity))`` (Eq. 46).
+    D_bc : box-counting dimension, ``D_bc = a + b * D * porosity**2`` (Eq. 34; the study
+        found a = 2.729, b = 0.3049).
+    lacunarity_small : lacunarity at a box below the smallest grain,
+        ``~ 1 - 1 / ln(1 - porosity)`` (Eq. 37).
+    lacunarity_large : lacunarity at a box above the smallest grain, ``~ (3 - D) / porosity``
+        (Eq. 38).
+    succolarity : ``~ porosity`` (Eq. 42).
+    """
+
+    eta: EmpiricalLaw | None
+    lam: EmpiricalLaw | None
+    D_bc: EmpiricalLaw | None
+    lacunarity_small: EmpiricalLaw | None
+    lacunarity_large: EmpiricalLaw | None
+    succolarity: EmpiricalLaw | None
+
+    def to_dict(self) -> dict:
+        return {name: (None if law is None else law.to_dict()) for name, law in vars(self).items()}
+
+
+# target key -> (equation, regressor text, regressor from D and porosity)
+_LAWS: dict[str, tuple[str, str, Callable[[np.ndarray | None, np.ndarray], np.ndarray]]] = {
+    "eta": ("Eq. 45", "porosity / D", lambda D, phi: phi / D),
+    "lam": ("Eq. 46", "exp(D / sqrt(porosity))", lambda D, phi: np.exp(D / np.sqrt(phi))),
+    "D_bc": ("Eq. 34", "D * porosity**2", lambda D, phi: D * phi**2),
+    "lacunarity_small": ("Eq. 37", "1 - 1 / ln(1 - porosity)", lambda D, phi: 1.0 - 1.0 / np.log1p(-phi)),
+    "lacunarity_large": ("Eq. 38", "(3 - D) / porosity", lambda D, phi: (3.0 - D) / phi),
+    "succolarity": ("Eq. 42", "porosity", lambda D, phi: phi),
+}
+_USES_D = {"eta", "lam", "D_bc", "lacunarity_large"}
+
+
+def empirical_relations(table: Mapping, through_origin: bool = False) -> EmpiricalRelations:
+    """Refit the study's empirical laws (Eq. 34, 37, 38, 42, 45, 46) on a table of results.
+
+    Parameters
+    ----------
+    table : mapping of str to array_like
+        Columns of equal length, one row per packing.  Keys used: "porosity" (phi, in (0, 1);
+        always needed), "D" (grain-size fractal dimension, in (0, 3); needed by the laws
+        that use it), and the targets "eta", "lam" (Weibull fit of the pore size curve),
+        "D_bc" (box-counting dimension), "lacunarity_small", "lacunarity_large" (lacunarity at
+        a box side below / above the smallest grain) and "succolarity".  A law is fitted when
+        its target and regressor columns are present; other keys are ignored.
+    through_origin : bool
+        False (default): ``target = a + b * regressor`` by ordinary least squares, the form
+        the study used for Eq. 34 and the natural reading of its "proportional to" laws,
+        which it judged by R^2 of a straight line.  True: ``target = b * regressor``.
+
+    Returns
+    -------
+    EmpiricalRelations
+
+    Raises
+    ------
+    ValueError
+        No law can be fitted, columns of unequal length, fewer than three rows, values out of
+        range or not finite.
+    FitError
+        A regressor takes a single value over the table (its slope is undetermined).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fractalpore import fit
+    >>> D = np.array([2.1, 2.3, 2.5, 2.7]); phi = np.array([0.42, 0.40, 0.37, 0.33])
+    >>> rel = fit.empirical_relations({"D": D, "porosity": phi, "succolarity": 0.9 * phi - 0.01})
+    >>> round(rel.succolarity.slope, 6), round(rel.succolarity.intercept, 6), rel.eta is None
+    (0.9, -0.01, True)
+    """
+    if not isinstance(table, Mapping):
+        raise TypeError(f"`table` must be a mapping of column names to arrays, got {type(table).__name__}")
+    if "porosity" not in table:
+        raise ValueError("`table` needs a 'porosity' column (every law uses it)")
+    cols = {key: as_finite_array(f"table[{key!r}]", table[key], ndim=1) for key in table if key in _LAWS or key in ("D", "porosity")}
+    n = cols["porosity"].size
+    for key, col in cols.items():
+        if col.size != n:
+            raise ValueError(f"`table` columns must have equal lengths: 'porosity' has {n}, {key!r} has {col.size}")
+    if n < 3:
+        raise ValueError(f"`table` needs at least three rows to fit a law with an R^2, got {n}")
+    phi = cols["porosity"]
+    if np.any((phi <= 0) | (phi >= 1)):
+        raise ValueError("table['porosity'] must lie in (0, 1)")
+    D = cols.get("D")
+    if D is not None and np.any((D <= 0) | (D >= 3)):
+        raise ValueError("table['D'] must lie in (0, 3)")
+
+    laws = {}
+    for target, (equation, text, regressor) in _LAWS.items():
+        if target not in cols or (target in _USES_D and D is None):
+            laws[target] = None
+            continue
+        x = regressor(D, phi)
+        laws[target] = _fit_line(equation, target, text, x, cols[target], through_origin)
+    if all(law is None for law in laws.values()):
+        raise ValueError(
+            "`table` has no target column: give at least one of " + ", ".join(repr(k) for k in _LAWS)
+            + " (with 'D' for " + ", ".join(repr(k) for k in sorted(_USES_D)) + ")"
+        )
+    return EmpiricalRelations(**laws)
+
+
+def _fit_line(equation: str, target: str, text: str, x: np.ndarray, y: np.ndarray, through_origin: bool) -> EmpiricalLaw:
+    if np.ptp(x) <= 1e-12 * max(float(np.max(np.abs(x))), 1.0):
+        raise FitError(f"{equation}: the regressor {text} takes a single value over the table; its slope is undetermined")
+    if through_origin:
+        a, b = 0.0, float(x @ y / (x @ x))
+    else:
+        b, a = (float(v) for v in np.polyfit(x, y, 1))
+    fitted = a + b * x
+    return EmpiricalLaw(
+        equation=equation,
+        target=target,
+        regressor=text,
+        intercept=a,
+        slope=b,
+        r2=r_squared(y, fitted),
+        rmse=float(np.sqrt(np.mean((y - fitted) ** 2))),
+        n=int(x.size),
+    )

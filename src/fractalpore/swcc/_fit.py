@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+from scipy.ndimage import minimum_filter
 from scipy.optimize import least_squares
 
 from .._fitting import FitError, r_squared
@@ -92,9 +93,10 @@ class _ShapeParam:
 class _Model:
     function: Callable
     se: Callable
+    grad: Callable  # dSe/dz for the internal parameters z of the shape parameters
     shape: tuple
     default_bounds: Callable  # (psi_lo, psi_hi) -> list of native (lo, hi) per shape parameter
-    grid: Callable  # (psi_lo, psi_hi) -> tuple of native arrays, one per shape parameter
+    grid: Callable  # (psi_lo, psi_hi) -> one meshgrid array (native values) per shape parameter
     starts: int = 1  # converged refinements kept by default (see `fit`)
     names: tuple = field(init=False)
 
@@ -122,8 +124,7 @@ def _from_z(kind, z):
 
 
 def _grid2(first, second):
-    u, v = np.meshgrid(first, second, indexing="ij")
-    return u.ravel(), v.ravel()
+    return tuple(np.meshgrid(first, second, indexing="ij"))
 
 
 def _scale_grid(psi_lo, psi_hi, n=40):
@@ -140,14 +141,15 @@ def _assouline_grid(psi_lo, psi_hi):
     frac = np.array([0.0, 0.01, 0.05, 0.15, 0.3, 0.5, 0.75, 0.95])  # psi_max / psi_L
     A, L, F = np.meshgrid(a, lam, frac, indexing="ij")
     with np.errstate(divide="ignore"):
-        psi_L = psi_hi / F.ravel()
-    return A.ravel() ** L.ravel(), L.ravel(), psi_L
+        psi_L = psi_hi / F
+    return A**L, L, psi_L
 
 
 MODEL_SPECS = {
     "weibull": _Model(
         _models.weibull,
         _models._se_weibull,
+        _models._grad_weibull,
         (_ShapeParam("a", "log"), _ShapeParam("lam", "log")),
         lambda lo, hi: [(lo * 1e-3, hi * 1e3), (1e-3, 50.0)],
         lambda lo, hi: _grid2(_scale_grid(lo, hi), _EXPONENTS),
@@ -155,6 +157,7 @@ MODEL_SPECS = {
     "van_genuchten": _Model(
         _models.van_genuchten,
         _models._se_van_genuchten,
+        _models._grad_van_genuchten,
         (_ShapeParam("alpha", "log"), _ShapeParam("n", "log_excess")),
         lambda lo, hi: [(1e-3 / hi, 1e3 / lo), (1.0, 50.0)],
         lambda lo, hi: _grid2(1.0 / _scale_grid(lo, hi), 1.0 + _EXPONENTS),
@@ -162,26 +165,30 @@ MODEL_SPECS = {
     "brooks_corey": _Model(
         _models.brooks_corey,
         _models._se_brooks_corey,
+        _models._grad_brooks_corey,
         (_ShapeParam("psi_b", "log"), _ShapeParam("lam", "log")),
         lambda lo, hi: [(lo * 1e-3, hi), (1e-3, 50.0)],
         lambda lo, hi: _grid2(np.geomspace(lo / 10.0, hi, 50), _EXPONENTS),
-        # the kink at psi_b leaves one local minimum per interval between measured suctions:
-        # on the 684 UNSODA curves 4 starts raise R^2 on 39 of them (by up to 0.0025), 6 on no more
+        # the kink at psi_b leaves one local minimum per interval between measured suctions
         starts=4,
     ),
     "kosugi": _Model(
         _models.kosugi,
         _models._se_kosugi,
+        _models._grad_kosugi,
         (_ShapeParam("h_m", "log"), _ShapeParam("sigma", "log")),
         lambda lo, hi: [(lo * 1e-3, hi * 1e3), (1e-2, 20.0)],
         lambda lo, hi: _grid2(_scale_grid(lo, hi), np.geomspace(0.05, 10.0, 30)),
+        starts=2,
     ),
     "assouline": _Model(
         _models.assouline,
         _models._se_assouline,
+        _models._grad_assouline,
         (_ShapeParam("xi", "log"), _ShapeParam("lam", "log"), _ShapeParam("psi_L", "reciprocal")),
-        lambda lo, hi: [(0.0, np.inf), (1e-3, 50.0), (hi, np.inf)],
+        lambda lo, hi: [(1e-300, 1e300), (1e-3, 50.0), (hi, np.inf)],
         _assouline_grid,
+        starts=2,
     ),
 }
 
@@ -333,11 +340,16 @@ def fit(psi, theta, model: str = "weibull", bounds: dict | None = None, *, start
 
     # 1. grid over the shape parameters, (theta_r, theta_s) solved exactly at each point
     grid = spec.grid(psi_lo, psi_hi)
-    zg = np.stack([np.clip(_to_z(p.kind, g), z_lo[i], z_hi[i]) for i, (p, g) in enumerate(zip(spec.shape, grid), 2)])
+    zg = np.stack([np.clip(_to_z(p.kind, g.ravel()), z_lo[i], z_hi[i]) for i, (p, g) in enumerate(zip(spec.shape, grid), 2)])
     se = spec.se(log_psi[None, :], *[_from_z(p.kind, zg[i])[:, None] for i, p in enumerate(spec.shape)])
     r, s, sse = _box_lsq(se, theta, z_lo[0], z_hi[0], z_lo[1], z_hi[1])
     sse = np.where(np.isfinite(sse), sse, np.inf)
-    order = np.argsort(sse, kind="stable")
+    # starts: the grid's local minima (distinct basins) best first, then the other grid points
+    # best first as fall-backs for a start that does not converge
+    cube = sse.reshape(grid[0].shape)
+    basin = (minimum_filter(cube, size=3, mode="constant", cval=np.inf) == cube).ravel()
+    order = np.argsort(np.where(basin, sse, np.inf), kind="stable")[: basin.sum()]
+    order = np.concatenate([order, np.argsort(np.where(basin, np.inf, sse), kind="stable")])
 
     # 2. local refinement of all free parameters from the best grid points
     def residual(x, base):
@@ -345,6 +357,14 @@ def fit(psi, theta, model: str = "weibull", bounds: dict | None = None, *, start
         z[free] = x
         shape = _shape_from_z(spec, z[2:])
         return z[0] + (z[1] - z[0]) * spec.se(log_psi, *shape) - theta
+
+    def jacobian(x, base):
+        z = base.copy()
+        z[free] = x
+        shape = _shape_from_z(spec, z[2:])
+        se = spec.se(log_psi, *shape)
+        columns = [1.0 - se, se] + [(z[1] - z[0]) * d for d in spec.grad(log_psi, *shape)]
+        return np.stack(columns, axis=1)[:, free]
 
     best, n_converged = None, 0
     for k in order[: starts + 4]:
@@ -354,7 +374,7 @@ def fit(psi, theta, model: str = "weibull", bounds: dict | None = None, *, start
         z0 = np.where(free, z0, z_lo)
         if n_free:
             result = least_squares(
-                residual, z0[free], args=(z0,), bounds=(z_lo[free], z_hi[free]), method="trf",
+                residual, z0[free], jac=jacobian, args=(z0,), bounds=(z_lo[free], z_hi[free]), method="trf",
                 x_scale=1.0, ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=200 * (n_free + 1),
             )
             z = z0.copy()

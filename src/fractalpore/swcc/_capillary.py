@@ -36,6 +36,9 @@ class CapillarySWCC:
         size <= the radius that empties there.  Descends from 1.
     radius_m : ndarray
         The pore radius (m) matching each suction, descending.
+    residual_saturation : float
+        Pore-volume fraction of pore size 0 in the distribution (voxels no ball reached):
+        they never drain, so Se tends to this value, not 0, at high suction.
     surface_tension : float
         T_s, N/m.
     contact_angle : float
@@ -45,6 +48,7 @@ class CapillarySWCC:
     psi_pa: np.ndarray
     saturation: np.ndarray
     radius_m: np.ndarray
+    residual_saturation: float
     surface_tension: float
     contact_angle: float
 
@@ -57,14 +61,15 @@ class CapillarySWCC:
         """Se at arbitrary suctions (Pa): the pore-volume fraction with pore size <= 2 T cos(gamma)/psi.
 
         The distribution is a step function of pore size, so Se is one of the listed values:
-        1 below the suction that empties the largest pore, 0 above the one of the smallest.
+        1 below the suction that empties the largest pore, ``residual_saturation`` above the
+        one of the smallest.
         """
         psi = as_finite_array("psi_pa", psi_pa)
         if np.any(psi < 0):
             raise ValueError("`psi_pa` must be a suction >= 0")
         # number of listed suctions <= psi: those pores are drained
         k = np.searchsorted(self.psi_pa, psi, side="right")
-        drained_to = np.concatenate([[1.0], self.saturation[1:], [0.0]])
+        drained_to = np.concatenate([[1.0], self.saturation[1:], [self.residual_saturation]])
         return drained_to[k]
 
     def to_dict(self) -> dict:
@@ -72,13 +77,18 @@ class CapillarySWCC:
             "psi_pa": self.psi_pa.tolist(),
             "saturation": self.saturation.tolist(),
             "radius_m": self.radius_m.tolist(),
+            "residual_saturation": self.residual_saturation,
             "surface_tension": self.surface_tension,
             "contact_angle": self.contact_angle,
         }
 
 
 def _radii_and_cumulative(psd):
-    if hasattr(psd, "radii") and hasattr(psd, "cumulative"):
+    # fp.metrics.PoreSizeDistribution keeps the radii in voxels as `radii_voxels` (its
+    # `radii` are in its own length unit); any other object gives them in voxels as `radii`
+    if hasattr(psd, "radii_voxels") and hasattr(psd, "cumulative"):
+        radii, cumulative = psd.radii_voxels, psd.cumulative
+    elif hasattr(psd, "radii") and hasattr(psd, "cumulative"):
         radii, cumulative = psd.radii, psd.cumulative
     else:
         try:
@@ -92,8 +102,10 @@ def _radii_and_cumulative(psd):
     cumulative = as_finite_array("psd.cumulative", cumulative, shape=(radii.size,))
     if radii.size == 0:
         raise ValueError("`psd` must hold at least one pore size")
-    if radii[0] <= 0 or np.any(np.diff(radii) <= 0):
-        raise ValueError("`psd.radii` must be positive pore radii (voxels) in strictly ascending order")
+    if radii[0] < 0 or np.any(np.diff(radii) <= 0):
+        raise ValueError("`psd.radii` must be pore radii >= 0 (voxels) in strictly ascending order")
+    if radii[-1] == 0:
+        raise ValueError("`psd.radii` must hold a positive pore radius (all pore sizes are 0)")
     if cumulative[0] < 0 or np.any(np.diff(cumulative) < 0):
         raise ValueError("`psd.cumulative` must be a non-decreasing pore-volume fraction >= 0")
     if abs(cumulative[-1] - 1.0) > 1e-6:
@@ -107,9 +119,11 @@ def from_pore_sizes(psd, voxel_size, surface_tension=WATER_SURFACE_TENSION, cont
     Parameters
     ----------
     psd : PoreSizeDistribution or (radii, cumulative)
-        Pore radii in voxels (strictly ascending, > 0) and the cumulative pore-volume fraction
-        with pore size <= each radius (non-decreasing, ending at 1), as returned by
-        ``fp.metrics.pore_size_distribution``.
+        Pore radii in voxels (strictly ascending, >= 0) and the cumulative pore-volume
+        fraction with pore size <= each radius (non-decreasing, ending at 1): the result of
+        ``fp.metrics.pore_size_distribution`` (its ``radii_voxels`` are used), any object
+        with ``radii`` (voxels) and ``cumulative``, or the pair of arrays.  A radius of 0
+        (pore voxels no ball reached) is water that never drains.
     voxel_size : float
         Voxel edge length, metres (> 0).
     surface_tension : float, optional
@@ -139,11 +153,14 @@ def from_pore_sizes(psd, voxel_size, surface_tension=WATER_SURFACE_TENSION, cont
     surface_tension = check_real("surface_tension", surface_tension, 0.0, low_inclusive=False)
     contact_angle = check_real("contact_angle", contact_angle, 0.0, 90.0, high_inclusive=False)
     c = 2.0 * surface_tension * np.cos(np.radians(contact_angle))
-    radius_m = radii[::-1] * voxel_size
+    residual = float(cumulative[0]) if radii[0] == 0 else 0.0
+    drains = radii > 0
+    radius_m = radii[drains][::-1] * voxel_size
     return CapillarySWCC(
         psi_pa=c / radius_m,
-        saturation=cumulative[::-1].copy(),
+        saturation=cumulative[drains][::-1].copy(),
         radius_m=radius_m,
+        residual_saturation=residual,
         surface_tension=surface_tension,
         contact_angle=contact_angle,
     )

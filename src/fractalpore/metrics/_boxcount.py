@@ -101,7 +101,7 @@ def box_counting(im, sizes=None, fit_range=None) -> BoxCounting:
     >>> round(bc.dimension, 6)   # ln 20 / ln 3
     2.726833
     """
-    im = as_bool_image(im)
+    im = np.ascontiguousarray(as_bool_image(im))
     if not im.any():
         raise ValueError("`im` holds no pore voxel (all False): N(s) = 0 and ln N is undefined")
     if sizes is None:

@@ -62,13 +62,15 @@ def lacunarity(im, sizes, progress: bool = True) -> Lacunarity:
 
     Notes
     -----
-    The sums of M and M^2 are exact integers: M comes from a z-prefix count of the image
-    (stored modulo 256, which is exact for box differences up to 255 voxels; modulo 65536
-    above), summed over a sliding x window and a sliding y window, so each size costs O(voxels)
-    whatever r is.  M^2 is summed in 64 bits per row of positions and the row sums are
-    carried in two 32-bit halves, so nothing overflows at 512^3 or far beyond; a shape whose
-    single row sum could pass 2^63 is refused.  Lambda is the correctly rounded quotient of
-    the exact integers.
+    The sums of M and M^2 are exact integers, and each size costs O(voxels) whatever r is.
+    M comes from a prefix count of the image over x and z (one table for all sizes), summed
+    over a sliding window of r rows along y and differenced r apart along z.  The table is
+    kept modulo 2^16 while r^3 < 2^16 (r <= 40) and modulo 2^32 above; since 0 <= M <= r^3
+    the wrapped differences are exact.  M^2 is summed in 64 bits per row of positions and the
+    row sums are carried in two 32-bit halves, so nothing overflows at 512^3 or far beyond (at
+    r = 64 the total is 6e18, at r = 256 it is 5e21); a shape whose single row sum could pass
+    2^63 is refused.  Lambda is the correctly rounded quotient of the exact integers.  Peak
+    extra memory is one table: 2 bytes per voxel, or 4 when a size above 40 is asked for.
 
     For a Bernoulli field of density p, Lambda(r) = 1 + (1 - p) / (p r^3); for an image that
     is all pore, Lambda = 1.
@@ -93,16 +95,20 @@ def lacunarity(im, sizes, progress: bool = True) -> Lacunarity:
                 f"box side {r} in `sizes` is too large for exact 64-bit sums at shape {im.shape}: "
                 f"keep r <= {_MAX_SIZE} and (nz - r + 1) * r^6 < 2^63"
             )
-    # z-prefix counts modulo 2^8 (or 2^16): box differences along z are exact while r < 2^8 (2^16)
-    wide = sizes[-1] > 255
-    prefix = np.empty((nx, ny, nz + 1), np.uint16 if wide else np.uint8)
-    _prefix_z(np.ascontiguousarray(im).view(np.uint8), prefix)
-    mask = np.int32(0xFFFF if wide else 0xFF)
+    im8 = np.ascontiguousarray(im).view(np.uint8)
     values = np.empty(sizes.size)
     mean_mass = np.empty(sizes.size)
     chunks = nb.get_num_threads()
+    table, table_dtype = None, None
     for j, r in enumerate(tqdm(sizes.tolist(), desc="lacunarity", disable=None if progress else True)):
-        parts = _gliding_moments(prefix, r, mask, min(chunks, nx - r + 1))
+        # box masses are recovered modulo the table's word size: 16 bits hold M <= r^3 up to r = 40
+        dtype, mask = (np.uint16, 0xFFFF) if r**3 < 2**16 else (np.int32, -1)
+        if dtype is not table_dtype:
+            table = None  # free the narrow table before the wide one is built
+            table = np.empty((nx + 1, ny, nz + 1), dtype)
+            _prefix_xz(im8, table)
+            table_dtype = dtype
+        parts = _gliding_moments(table, r, np.int32(mask), min(chunks, nx - r + 1))
         s1 = sum((int(h) << 32) + int(lo) for h, lo in parts[:, :2])
         s2 = sum((int(h) << 32) + int(lo) for h, lo in parts[:, 2:])
         positions = (nx - r + 1) * (ny - r + 1) * (nz - r + 1)
@@ -112,85 +118,75 @@ def lacunarity(im, sizes, progress: bool = True) -> Lacunarity:
 
 
 @nb.njit(cache=True, parallel=True)
-def _prefix_z(im, out):
-    """out[x, y, k] = number of True in im[x, y, :k], modulo the range of out's dtype."""
+def _prefix_xz(im, out):
+    """out[x, y, k] = number of True in im[:x, y, :k], wrapping modulo the range of out's dtype."""
     nx, ny, nz = im.shape
-    for x in nb.prange(nx):
-        for y in range(ny):
+    for y in nb.prange(ny):
+        out[0, y, :] = 0
+        for x in range(nx):
+            below = out[x, y]
+            row = out[x + 1, y]
+            row[0] = 0
             s = 0
-            out[x, y, 0] = 0
             for k in range(nz):
                 s += im[x, y, k]
-                out[x, y, k + 1] = s  # the store wraps modulo 2^8 or 2^16
+                row[k + 1] = below[k + 1] + s  # the store wraps
 
 
 @nb.njit(cache=True, parallel=True)
-def _gliding_moments(prefix, r, mask, chunks):
+def _gliding_moments(table, r, mask, chunks):
     """Sums of M and M^2 over all box positions, per chunk of x positions, as (hi, lo) 32-bit halves.
 
-    Returns an int64 array (chunks, 4): hi and lo of sum M, hi and lo of sum M^2; the sum is
-    hi * 2^32 + lo.  Each chunk keeps ``a[y, k]`` = pore voxels of the column x in [px, px+r),
-    z in [k, k+r) at row y, slides it one x slice at a time (add the entering slice, drop the
-    leaving one), and slides a window of r rows of ``a`` along y to get M for a whole z row
-    of positions.  This is 2 passes over the image per size instead of the 8-corner lookups of
-    a summed-volume table, and it needs no int64 table (1 GiB at 512^3): r = 2..64 at 512^3
-    run in about 5 s on 2 cores against 13 s for a numpy summed-volume table
-    (benchmarks/results/fractal_metrics.md).
+    Returns an int64 array (chunks, 4): hi and lo of sum M, hi and lo of sum M^2; each sum is
+    hi * 2^32 + lo.  ``table`` is the (x, z) prefix count of every y row, so
+    ``table[px + r, y] - table[px, y]`` is the z-prefix count of the column x in [px, px + r)
+    of row y.  For each x position the sum of r such rows slides along y (add the row
+    entering, drop the one leaving), and the box masses of a whole z row of positions are
+    differences of that running sum r apart.  All of it is wrap-around integer arithmetic in
+    the table's word size, reduced by ``mask`` at the end, exact because 0 <= M <= mask.  Per
+    position that is four table loads and one running-sum update in 16-bit vector lanes (for
+    r <= 40), with no int64 summed-volume table (1 GiB at 512^3) and no 8-corner lookups:
+    r = 2, 3, ..., 64 at 512^3 take 2.7 s on 2 cores, where a numpy summed-volume table takes
+    3.3 s per size (benchmarks/results/fractal_metrics.md).
     """
-    nx, ny, nz1 = prefix.shape
-    nz = nz1 - 1
+    nx1, ny, nz1 = table.shape
+    nx, nz = nx1 - 1, nz1 - 1
     qx, qy, qz = nx - r + 1, ny - r + 1, nz - r + 1
     out = np.zeros((chunks, 4), np.int64)
     for c in nb.prange(chunks):
-        x0 = c * qx // chunks
-        x1 = (c + 1) * qx // chunks
-        a = np.zeros((ny, qz), np.int32)
-        for x in range(x0, x0 + r):
-            for y in range(ny):
-                arow = a[y]
-                p = prefix[x, y]
-                for k in range(qz):
-                    arow[k] += (np.int32(p[k + r]) - np.int32(p[k])) & mask
-        m = np.empty(qz, np.int32)
+        # same word size as the table: 16-bit lanes do twice the work of 32-bit ones per instruction
+        running = np.empty(nz1, table.dtype)
+        # a view r ahead, indexed by the loop counter: ``running[k + r]`` would go through
+        # numba's negative-index check and turn the loop into gathers (2x slower)
+        ahead = running[r:]
         hi1 = 0
         lo1 = 0
         hi2 = 0
         lo2 = 0
-        for px in range(x0, x1):
-            if px > x0:
-                for y in range(ny):
-                    arow = a[y]
-                    pin = prefix[px + r - 1, y]
-                    pout = prefix[px - 1, y]
-                    for k in range(qz):
-                        # int32 casts keep numba's int64 promotion out of the vector lanes
-                        arow[k] = np.int32(
-                            arow[k]
-                            + ((np.int32(pin[k + r]) - np.int32(pin[k])) & mask)
-                            - ((np.int32(pout[k + r]) - np.int32(pout[k])) & mask)
-                        )
-            m[:] = 0
+        for px in range(c * qx // chunks, (c + 1) * qx // chunks):
+            running[:] = 0
             for y in range(r - 1):
-                arow = a[y]
-                for k in range(qz):
-                    m[k] += arow[k]
+                low = table[px, y]
+                high = table[px + r, y]
+                for k in range(nz1):
+                    running[k] = running[k] + high[k] - low[k]  # the store wraps
             for py in range(qy):
-                ain = a[py + r - 1]
+                low = table[px, py + r - 1]
+                high = table[px + r, py + r - 1]
+                if py == 0:
+                    for k in range(nz1):
+                        running[k] = running[k] + high[k] - low[k]
+                else:
+                    low_out = table[px, py - 1]
+                    high_out = table[px + r, py - 1]
+                    for k in range(nz1):
+                        running[k] = running[k] + high[k] - low[k] - high_out[k] + low_out[k]
                 s1 = 0
                 s2 = 0
-                if py == 0:
-                    for k in range(qz):
-                        v = np.int32(m[k] + ain[k])
-                        m[k] = v
-                        s1 += np.int64(v)
-                        s2 += np.int64(v) * np.int64(v)
-                else:
-                    aout = a[py - 1]
-                    for k in range(qz):
-                        v = np.int32(m[k] + ain[k] - aout[k])
-                        m[k] = v
-                        s1 += np.int64(v)
-                        s2 += np.int64(v) * np.int64(v)
+                for k in range(qz):
+                    m = np.int64(np.int32((ahead[k] - running[k]) & mask))
+                    s1 += m
+                    s2 += m * m
                 hi1 += s1 >> 32
                 lo1 += s1 & 0xFFFFFFFF
                 hi2 += s2 >> 32

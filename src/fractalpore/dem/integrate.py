@@ -1,0 +1,71 @@
+"""Time integration (velocity Verlet, as LIGGGHTS ``nve/sphere``) and the critical time step.
+
+One step is: half kick (v += dt/2 F/m, w += dt/2 T/I), drift (x += dt v, wrapped into the
+periodic box), forces at the new positions with the half-step velocities, half kick.  The
+PFC-style local damping acts in the kicks: each component of the force (torque) is reduced
+by alpha |F_k| in the direction that opposes the velocity component (angular velocity).
+
+Time step.  The contact of the two lightest grains has the shortest duration,
+t_c = pi sqrt(m_eff / k_n) with m_eff = m_min / 2, and the step is ``safety * t_c``.  Verlet
+on one spring is stable below (2 / pi) t_c; a grain held by z contacts to much heavier
+neighbours oscillates sqrt(z / 2) times faster than one contact, so with z = 12 (the most a
+sphere can have among equal neighbours) the stable limit is (2 / pi) sqrt(2 / 12) t_c, about
+0.26 t_c.  A ``dt`` above that is refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .space import _wrap
+
+__all__ = ["contact_time", "STABLE_FRACTION", "DEFAULT_SAFETY"]
+
+#: Largest stable dt as a fraction of the shortest contact duration t_c (12 stiff contacts).
+STABLE_FRACTION = 2.0 / np.pi * np.sqrt(2.0 / 12.0)
+#: Default dt as a fraction of t_c (benchmarks/results/dem.md: the porosity moves by less than
+#: the seed-to-seed spread between this and t_c / 50).
+DEFAULT_SAFETY = 0.1
+
+
+def contact_time(radii: np.ndarray, density: float, stiffness: float) -> float:
+    """Duration pi sqrt(m_eff / k_n) of a contact between the two lightest grains, s."""
+    m_min = density * 4.0 / 3.0 * np.pi * float(np.min(radii)) ** 3
+    return float(np.pi * np.sqrt(0.5 * m_min / stiffness))
+
+
+@njit(cache=True)
+def _damped(f, v, alpha):
+    if alpha == 0.0 or v == 0.0:
+        return f
+    return f - alpha * abs(f) * (1.0 if v > 0.0 else -1.0)
+
+
+@njit(cache=True)
+def _kick(p, v, w, f, t, inv_mass, inv_inertia, half_dt, alpha, rotation):
+    """v += dt/2 F/m and (with rotation) w += dt/2 T/I for grain p, with local damping alpha."""
+    for k in range(3):
+        v[p, k] += half_dt * _damped(f[p, k], v[p, k], alpha) * inv_mass[p]
+    if rotation:
+        for k in range(3):
+            w[p, k] += half_dt * _damped(t[p, k], w[p, k], alpha) * inv_inertia[p]
+
+
+@njit(cache=True)
+def _drift(p, x, v, images, reference, box, periodic, dt, limit):
+    """x += dt v for grain p, wrapped on periodic axes (wraps counted in ``images``).
+
+    Returns 1 if the grain is now further than ``limit`` from ``reference`` (list stale).
+    """
+    d2 = 0.0
+    for k in range(3):
+        x[p, k] += dt * v[p, k]
+        d = x[p, k] - reference[p, k]
+        if periodic[k]:
+            wrapped, shift = _wrap(x[p, k], box[k])
+            x[p, k] = wrapped
+            images[p, k] += shift
+            d -= box[k] * np.round(d / box[k])
+        d2 += d * d
+    return 1 if d2 > limit * limit else 0

@@ -1,0 +1,135 @@
+"""Material: the contact parameters of one kind of grain, and the damping that gives a restitution.
+
+The normal contact is a linear spring-dashpot, F_n = k_n delta + gamma_n d(delta)/dt, with the
+force clipped at zero so that it never pulls (LIGGGHTS ``limitForce``).  The damping of a pair
+is gamma_n = 2 zeta sqrt(m_eff k_n), m_eff = m_i m_j / (m_i + m_j) (m_eff = m_i against a wall),
+so that one dimensionless damping ratio zeta gives the same restitution to every pair.
+
+Why not the textbook zeta = -ln e / sqrt(pi^2 + ln^2 e): that formula assumes the collision
+ends when the overlap returns to zero.  With the force clipped to stay repulsive it ends
+earlier, when the spring and the dashpot cancel, and the grains leave faster: the textbook
+zeta for e = 0.3 gives a measured e of 0.397.  Schwager & Poeschel (2007, Granular Matter
+9:465) give the restitution of the clipped oscillator in closed form; :func:`restitution_of`
+is that form and :func:`damping_ratio_for` inverts it numerically, so the set e is the e a
+head-on collision returns (tests/test_dem_contact.py measures it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .._validation import check_real
+
+__all__ = ["Material", "restitution_of", "damping_ratio_for"]
+
+
+def restitution_of(zeta: float) -> float:
+    """Restitution of a head-on collision with damping ratio ``zeta`` and the force clipped at 0.
+
+    The overlap obeys delta'' + 2 zeta w0 delta' + w0^2 delta = 0 while the force
+    k delta + gamma delta' is positive; the grains separate at the first zero of that force
+    (where delta'' = 0), then fly apart freely.  e = -delta'(t*) / delta'(0).
+    """
+    zeta = check_real("zeta", zeta, 0.0)
+    if zeta == 0.0:
+        return 1.0
+    if zeta < 1.0:
+        w = np.sqrt(1.0 - zeta * zeta)
+        if zeta * zeta < w * w:
+            theta = np.pi - np.arctan(2.0 * zeta * w / (w * w - zeta * zeta))
+        elif zeta * zeta == w * w:
+            theta = np.pi / 2.0
+        else:
+            theta = np.arctan(2.0 * zeta * w / (zeta * zeta - w * w))
+        return float(-np.exp(-zeta * theta / w) * (np.cos(theta) - zeta / w * np.sin(theta)))
+    if zeta == 1.0:
+        return float(np.exp(-2.0))
+    s = np.sqrt(zeta * zeta - 1.0)
+    l1, l2 = -zeta + s, -zeta - s
+    t = np.log(l2 * l2 / (l1 * l1)) / (l1 - l2)
+    return float(-(l1 * np.exp(l1 * t) - l2 * np.exp(l2 * t)) / (2.0 * s))
+
+
+def damping_ratio_for(restitution: float) -> float:
+    """Damping ratio zeta whose clipped collision returns ``restitution`` (inverse of :func:`restitution_of`)."""
+    e = check_real("restitution", restitution, 0.0, 1.0, low_inclusive=False)
+    if e == 1.0:
+        return 0.0
+    # e(zeta) falls monotonically from 1 to 0 (as 1 / (4 zeta^2) for large zeta)
+    high = 1.0
+    while restitution_of(high) > e:
+        high *= 4.0
+    return float(brentq(lambda z: restitution_of(z) - e, 0.0, high, xtol=1e-14, rtol=1e-13))
+
+
+@dataclass(frozen=True)
+class Material:
+    """Contact parameters of the grains (one material for every grain and wall).
+
+    Parameters
+    ----------
+    density : float
+        Grain density, kg/m^3 (default quartz, 2650).
+    stiffness : float or None
+        Normal spring stiffness k_n, N/m.  ``None`` lets :class:`~fractalpore.dem.Simulation`
+        choose it from the scene: the pressure at the floor of the bed, p = 0.6 rho |g| H
+        (H the height the grains fill at a solid fraction of 0.6 over the box's floor), loads
+        the coarsest grain's contact with about p d_max^2, and k_n is set so that this force
+        compresses the contact by 0.5 % of d_min: k_n = p d_max^2 / (0.005 d_min).
+    restitution : float
+        Normal coefficient of restitution e in (0, 1]; 1 is elastic.  The damping is set so that
+        a head-on collision returns exactly this e (see the module notes).
+    friction : float
+        Coulomb friction coefficient mu >= 0 between grains and against walls.  0 switches off
+        the tangential spring, the torques and the rotation (smooth spheres).
+    tangential_ratio : float
+        k_t / k_n in (0, 1]; 2/7 makes the tangential and normal oscillations of a solid sphere
+        equally fast (Silbert et al. 2001).
+    local_damping : float
+        PFC-style local non-viscous damping alpha in [0, 1): every force and torque component
+        is reduced by alpha |F| in the direction opposing the velocity.  PFC3D's default is
+        0.7; 0 (the default here) is the LIGGGHTS-style protocol, viscous damping only.  Both
+        can be used together.
+
+    Examples
+    --------
+    >>> import fractalpore as fp
+    >>> m = fp.dem.Material(restitution=0.3)
+    >>> round(m.damping_ratio, 4)
+    0.4738
+    """
+
+    density: float = 2650.0
+    stiffness: float | None = None
+    restitution: float = 0.5
+    friction: float = 0.5
+    tangential_ratio: float = 2.0 / 7.0
+    local_damping: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "density", check_real("density", self.density, 0.0, low_inclusive=False))
+        if self.stiffness is not None:
+            object.__setattr__(self, "stiffness", check_real("stiffness", self.stiffness, 0.0, low_inclusive=False))
+        object.__setattr__(
+            self, "restitution", check_real("restitution", self.restitution, 0.0, 1.0, low_inclusive=False)
+        )
+        object.__setattr__(self, "friction", check_real("friction", self.friction, 0.0))
+        object.__setattr__(
+            self,
+            "tangential_ratio",
+            check_real("tangential_ratio", self.tangential_ratio, 0.0, 1.0, low_inclusive=False),
+        )
+        object.__setattr__(
+            self, "local_damping", check_real("local_damping", self.local_damping, 0.0, 1.0, high_inclusive=False)
+        )
+
+    @property
+    def damping_ratio(self) -> float:
+        """zeta such that gamma_n = 2 zeta sqrt(m_eff k_n) returns :attr:`restitution` (clipped force)."""
+        return damping_ratio_for(self.restitution)
+
+    def to_dict(self) -> dict:
+        return asdict(self)

@@ -1,0 +1,184 @@
+"""The DEM contact laws and integrator against their analytic answers."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import fractalpore as fp
+from fractalpore import dem
+
+R = 1e-3  # m
+RHO = 2650.0
+MASS = RHO * 4.0 / 3.0 * np.pi * R**3
+K = 1e4  # N/m
+
+
+def head_on(restitution, safety=0.01, v0=0.1):
+    """Measured restitution of a head-on collision of two equal spheres in free space."""
+    mat = dem.Material(stiffness=K, restitution=restitution, friction=0.0)
+    x = [[5e-3, 5e-3, 5e-3], [5e-3 + 2 * R + 1e-5, 5e-3, 5e-3]]
+    probe = dem.Simulation([R, R], x, box=(1e-2,) * 3, periodic=(True,) * 3, material=mat, gravity=(0, 0, 0))
+    dt = safety * probe.contact_time
+    sim = dem.Simulation(
+        [R, R], x, box=(1e-2,) * 3, periodic=(True,) * 3, material=mat, gravity=(0, 0, 0),
+        velocities=[[v0 / 2, 0, 0], [-v0 / 2, 0, 0]], dt=dt,
+    )
+    sim.step(int((3 * sim.contact_time + 1e-5 / v0) / dt))
+    assert len(sim.contacts().pairs) == 0
+    v = sim.velocities
+    return (v[1, 0] - v[0, 0]) / v0
+
+
+def test_resting_sphere_overlap_is_weight_over_stiffness():
+    mat = dem.Material(stiffness=K, restitution=0.5, friction=0.5)
+    sim = dem.Simulation([R], [[5e-3, 5e-3, R]], box=(1e-2,) * 3, material=mat, gravity=(0, 0, -9.81))
+    sim.step(20000)
+    assert_allclose(R - sim.positions[0, 2], MASS * 9.81 / K, rtol=0.01)
+
+
+@pytest.mark.parametrize("e", [0.3, 0.5, 0.9])
+def test_head_on_collision_returns_the_set_restitution(e):
+    assert_allclose(head_on(e), e, rtol=0.02)
+
+
+def test_clipped_force_restitution_formula_matches_simulation():
+    # the textbook damping ratio for e = 0.3, with the force clipped, returns e = 0.397
+    zeta = -np.log(0.3) / np.sqrt(np.pi**2 + np.log(0.3) ** 2)
+    assert_allclose(dem.restitution_of(zeta), 0.397, atol=1e-3)
+    for e in (0.1, 0.3, 0.7):
+        assert_allclose(dem.restitution_of(dem.damping_ratio_for(e)), e, rtol=1e-10)
+
+
+def test_elastic_collision_restitution_is_one():
+    assert_allclose(head_on(1.0), 1.0, atol=1e-4)
+
+
+def tilted(theta_deg, mu, duration=0.04):
+    theta = np.radians(theta_deg)
+    g = 9.81
+    mat = dem.Material(stiffness=K, restitution=0.3, friction=mu)
+    z0 = R - MASS * g * np.cos(theta) / K
+    sim = dem.Simulation(
+        [R], [[5e-3, 5e-3, z0]], box=(1e-2,) * 3, material=mat, gravity=(g * np.sin(theta), 0, -g * np.cos(theta))
+    )
+    x0 = sim.unwrapped_positions()[0, 0]
+    sim.step(int(duration / sim.dt))
+    t = sim.time
+    accel = 2 * (sim.unwrapped_positions()[0, 0] - x0) / t**2
+    return sim, accel, t, theta, g
+
+
+def test_sphere_on_incline_rolls_without_slip_at_five_sevenths_g_sin_theta():
+    sim, accel, t, theta, g = tilted(20.0, mu=0.5)  # mu >= 2/7 tan(theta) = 0.104
+    assert_allclose(accel, 5.0 / 7.0 * g * np.sin(theta), rtol=0.01)
+    v = sim.velocities[0, 0]
+    assert_allclose(sim.angular_velocities[0, 1] * R, v, rtol=0.01)  # rolling: w r = v
+
+
+def test_sphere_on_steep_incline_slides_with_coulomb_friction_and_spins_up():
+    mu = 0.05  # < 2/7 tan(20 deg)
+    sim, accel, t, theta, g = tilted(20.0, mu=mu)
+    assert_allclose(accel, g * (np.sin(theta) - mu * np.cos(theta)), rtol=0.01)
+    spin_rate = sim.angular_velocities[0, 1] / t
+    assert_allclose(spin_rate, 5 * mu * g * np.cos(theta) / (2 * R), rtol=0.02)
+
+
+def gas(n=64, friction=0.0, restitution=1.0, seed=3, skin=None):
+    rng = np.random.default_rng(seed)
+    side = 8
+    grid = (np.stack(np.meshgrid(*[np.arange(4)] * 3, indexing="ij"), -1).reshape(-1, 3) + 0.5) * (side / 4) * R
+    radii = R * rng.uniform(0.7, 1.0, n)
+    mat = dem.Material(stiffness=K, restitution=restitution, friction=friction)
+    return dem.Simulation(
+        radii, grid[:n], box=(side * R,) * 3, periodic=(True,) * 3, material=mat, gravity=(0, 0, 0),
+        velocities=0.05, seed=seed, skin=skin, dt=0.02 * np.pi * np.sqrt(0.5 * RHO * 4 / 3 * np.pi * (0.7 * R) ** 3 / K),
+    )
+
+
+def test_elastic_frictionless_gas_conserves_energy_over_ten_thousand_steps():
+    sim = gas()
+    e0 = sim.kinetic_energy() + sim.elastic_energy()
+    sim.step(10000)
+    assert sim.rebuilds > 0
+    assert_allclose(sim.kinetic_energy() + sim.elastic_energy(), e0, rtol=1e-3)
+
+
+def test_momentum_is_conserved_without_walls_and_gravity():
+    sim = gas(friction=0.5, restitution=0.5)
+    p0 = (sim.mass[:, None] * sim.velocities).sum(axis=0)
+    sim.step(3000)
+    p1 = (sim.mass[:, None] * sim.velocities).sum(axis=0)
+    scale = (sim.mass * np.linalg.norm(gas().velocities, axis=1)).sum()
+    assert_allclose(p1, p0, atol=1e-12 * scale)
+    assert sim.kinetic_energy() < gas().kinetic_energy()  # it did collide and dissipate
+
+
+def test_tangential_force_never_exceeds_coulomb_limit():
+    sim = gas(friction=0.3, restitution=0.5)
+    for _ in range(10):
+        sim.step(200)
+        c = sim.contacts()
+        if len(c.pairs) == 0:
+            continue
+        i, j = c.pairs.T
+        d = sim.positions[j] - sim.positions[i]
+        d -= sim.box * np.round(d / sim.box)
+        n = d / np.linalg.norm(d, axis=1, keepdims=True)
+        fn = -(c.forces * n).sum(axis=1)
+        ft = np.linalg.norm(c.forces + fn[:, None] * n, axis=1)
+        assert np.all(ft <= 0.3 * fn * (1 + 1e-9) + 1e-18)
+
+
+def test_runs_are_reproducible():
+    a, b = gas(friction=0.5, restitution=0.5), gas(friction=0.5, restitution=0.5)
+    a.step(2000)
+    b.step(2000)
+    assert np.array_equal(a.positions, b.positions)
+    assert np.array_equal(a.angular_velocities, b.angular_velocities)
+
+
+def test_history_survives_rebuilds_unchanged():
+    # a tiny skin forces many rebuilds; the trajectory must equal the one with a large skin
+    kw = dict(friction=0.5, restitution=0.5)
+    small = gas(skin=1e-3 * R, **kw)
+    large = gas(skin=0.5 * R, **kw)
+    small.step(1500)
+    large.step(1500)
+    assert small.rebuilds > 10 * max(large.rebuilds, 1)
+    assert_allclose(small.positions, large.positions, rtol=0, atol=1e-12)
+
+
+def test_time_step_above_the_stable_limit_is_refused_with_the_limit():
+    mat = dem.Material(stiffness=K)
+    with pytest.raises(ValueError, match="above the stable limit"):
+        dem.Simulation([R], [[5e-3, 5e-3, R]], box=(1e-2,) * 3, material=mat, dt=1e-3)
+
+
+def test_too_soft_contacts_stop_with_the_overlap_guard_naming_the_grain():
+    mat = dem.Material(stiffness=1e-2, restitution=0.5, friction=0.0)
+    sim = dem.Simulation([R], [[5e-3, 5e-3, R]], box=(1e-2,) * 3, material=mat, gravity=(0, 0, -9.81))
+    with pytest.raises(dem.InstabilityError, match="grain 0 and a wall.*stiffness"):
+        sim.step(5000)
+
+
+def test_non_finite_input_is_refused():
+    with pytest.raises(ValueError, match="finite"):
+        dem.Simulation([R], [[np.nan, 5e-3, R]], box=(1e-2,) * 3)
+
+
+def test_bad_material_values_are_refused():
+    with pytest.raises(ValueError, match="restitution"):
+        dem.Material(restitution=0.0)
+    with pytest.raises(ValueError, match="local_damping"):
+        dem.Material(local_damping=1.0)
+    with pytest.raises(ValueError, match="friction"):
+        dem.Material(friction=-0.1)
+
+
+def test_scene_stiffness_keeps_the_floor_load_overlap_at_half_a_percent_of_d_min():
+    radii = np.full(4, R)
+    sim = dem.Simulation(radii, [[2e-3, 2e-3, R], [6e-3, 2e-3, R], [2e-3, 6e-3, R], [6e-3, 6e-3, R]],
+                         box=(8e-3, 8e-3, 1e-2), material=dem.Material())
+    pressure = sim.mass.sum() * 9.81 / 64e-6
+    assert_allclose(pressure * (2 * R) ** 2 / sim.stiffness, 0.005 * 2 * R, rtol=1e-12)
+    assert fp.dem.Simulation  # exported

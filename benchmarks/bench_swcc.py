@@ -1,0 +1,272 @@
+"""SWCC fits on UNSODA: the study's Figure 26 and the all-sample five-model comparison, beside unsatfit.
+
+1. Figure 26: Eq. 49 fitted to code 1092 and seven other complete drying curves (the rule is
+   :func:`figure26_codes`), with the other four models on the same curves.
+2. Every UNSODA curve with >= 6 lab drying points (684): all five models, bounded by
+   theta_s <= porosity where the porosity is known and above the measured theta; per model
+   the median R^2, the shares above 0.97 and 0.99, non-converged fits and errors, the AIC
+   winner count, and the wall time of all 684 x 5 fits (median of ``--repeats`` runs).
+3. The peer: unsatfit (Seki 2022, installed here only) fits van Genuchten and Brooks-Corey to
+   the same 684 curves in the same process; its R^2 and time beside ours.
+4. The fractal gradation fit (`fit_gradation`) on every UNSODA particle-size distribution.
+
+Run from the repository root:  flock /tmp/fractalpore-bench.lock python -m benchmarks.bench_swcc
+(``--quick``: 60 curves, one repeat, no peer, nothing written.)  The figures go to docs/img/.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+from collections import Counter, defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from fractalpore import FitError, swcc
+
+from ._common import ensure_peer, median_time, table, write_results
+
+IMG = Path(__file__).resolve().parent.parent / "docs" / "img"
+
+USDA_TEXTURES = {
+    "sand", "loamy sand", "sandy loam", "loam", "silt loam", "silt", "sandy clay loam",
+    "clay loam", "silty clay loam", "sandy clay", "silty clay", "clay",
+}
+
+
+def figure26_codes(samples: dict) -> list[int]:
+    """Code 1092 and seven others, chosen by a rule that does not look at any fit.
+
+    A complete drying curve starts at psi = 0, reaches at least 1e4 cm and has >= 10 points.
+    Among them, the seven USDA textures other than 1092's (sandy clay loam) with the most
+    complete curves (ties alphabetical) each give the sample with the most points (ties: the
+    lowest code).
+    """
+    home = samples[1092].texture
+    complete = [
+        s for s in samples.values()
+        if s.n_points >= 10 and s.psi_cm[0] == 0 and s.psi_cm[-1] >= 1e4
+        and s.texture in USDA_TEXTURES and s.texture != home
+    ]
+    by_texture = defaultdict(list)
+    for s in complete:
+        by_texture[s.texture].append(s)
+    textures = sorted(by_texture, key=lambda t: (-len(by_texture[t]), t))[:7]
+    return [1092] + [min(by_texture[t], key=lambda s: (-s.n_points, s.code)).code for t in textures]
+
+
+def porosity_bounds(s) -> dict | None:
+    """theta_s <= porosity, where UNSODA gives a porosity above the measured water contents."""
+    if s.porosity is not None and s.porosity > s.theta.max():
+        return {"theta_s": (float(s.theta.max()), s.porosity)}
+    return None
+
+
+def fit_all(samples: list) -> dict:
+    """Every model on every curve: R^2, RMSE, AIC, converged flags, and any error (reported, never hidden)."""
+    out = {}
+    for model in swcc.MODELS:
+        stats = np.full((len(samples), 3), np.nan)  # r2, rmse, aic
+        converged = np.zeros(len(samples), bool)
+        errors = []
+        for i, s in enumerate(samples):
+            try:
+                f = swcc.fit(s.psi_cm, s.theta, model, bounds=porosity_bounds(s))
+            except (ValueError, FitError) as exc:
+                errors.append((s.code, repr(exc)))
+                continue
+            stats[i] = f.r2, f.rmse, f.aic
+            converged[i] = f.converged
+        out[model] = {"r2": stats[:, 0], "rmse": stats[:, 1], "aic": stats[:, 2],
+                      "converged": converged, "errors": errors}
+    return out
+
+
+def unsatfit_all(unsatfit, samples: list) -> dict:
+    """unsatfit's van Genuchten (m = 1 - 1/n) and Brooks-Corey fits, its own start and bounds."""
+    out = {}
+    for model in ("vg", "bc"):
+        r2, failed = [], 0
+        t0 = time.perf_counter()
+        for s in samples:
+            f = unsatfit.Fit()
+            f.swrc = (np.asarray(s.psi_cm), np.asarray(s.theta))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                try:
+                    if model == "vg":
+                        f.set_model("vg", const=["q=1"])
+                        f.ini = f.get_wrf_vg()[:4]
+                    else:
+                        f.set_model("bc", const=[])
+                        f.ini = f.get_wrf_bc()
+                    f.optimize()
+                except Exception:  # noqa: BLE001 - a peer's failure is counted, whatever it is
+                    f.success = False
+            if f.success:
+                r2.append(f.r2_ht)
+            else:
+                r2.append(np.nan)
+                failed += 1
+        out[model] = {"r2": np.array(r2), "failed": failed, "time_s": time.perf_counter() - t0}
+    return out
+
+
+def figure26(samples: dict) -> tuple[list, dict]:
+    rows, fits = [], {}
+    for code in figure26_codes(samples):
+        s = samples[code]
+        fits[code] = {m: swcc.fit(s.psi_cm, s.theta, m) for m in swcc.MODELS}
+        w = fits[code]["weibull"]
+        rows.append([code, s.texture, s.n_points, f"{s.psi_cm[-1]:g}", round(w.r2, 4),
+                     round(w.params["theta_r"], 4), round(w.params["theta_s"], 4),
+                     f"{w.params['a']:.4g}", round(w.params["lam"], 4)]
+                    + [round(fits[code][m].r2, 4) for m in swcc.MODELS[1:]])
+    return rows, fits
+
+
+def plot_figure26(samples, fits, path: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from fractalpore.plots import swcc_plot
+
+    fig, axes = plt.subplots(2, 4, figsize=(16, 7.5), constrained_layout=True)
+    for ax, (code, f) in zip(axes.ravel(), fits.items()):
+        s = samples[code]
+        swcc_plot(s.psi_cm, s.theta, [f["weibull"]], ax=ax, title=f"UNSODA {code} ({s.texture})")
+    fig.suptitle("Eq. 49 fitted to eight UNSODA drying curves (PAPER Figure 26)")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_comparison(results, path: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from fractalpore.plots import swcc_model_comparison_plot
+
+    fig, ax = plt.subplots(figsize=(8, 5), constrained_layout=True)
+    swcc_model_comparison_plot({m: r["r2"][np.isfinite(r["r2"])] for m, r in results.items()}, ax=ax)
+    n = len(next(iter(results.values()))["r2"])
+    ax.set_title(f"Five SWCC models on the {n} UNSODA drying curves with >= 6 points")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--no-peers", action="store_true", help="skip unsatfit")
+    parser.add_argument("--quick", action="store_true", help="60 curves, 1 repeat, no peer, write nothing")
+    args = parser.parse_args(argv)
+    samples = swcc.unsoda()
+    curves = list(swcc.unsoda(min_points=6).values())
+    if args.quick:
+        curves, args.repeats, args.no_peers = curves[:60], 1, True
+
+    fig26_rows, fig26_fits = figure26(samples)
+    results = fit_all(curves)  # also the compile-free warm-up of the timing below
+    total_s, runs = median_time(lambda: fit_all(curves), repeats=args.repeats, warmup=0)
+    per_model_s = {}
+    for model in swcc.MODELS:
+        t0 = time.perf_counter()
+        for s in curves:
+            swcc.fit(s.psi_cm, s.theta, model, bounds=porosity_bounds(s))
+        per_model_s[model] = time.perf_counter() - t0
+
+    aic = np.stack([results[m]["aic"] for m in swcc.MODELS])
+    winners = Counter(np.array(swcc.MODELS)[np.nanargmin(aic, axis=0)])
+    rows, summary = [], {}
+    for model in swcc.MODELS:
+        r = results[model]
+        ok = np.isfinite(r["r2"])
+        summary[model] = {
+            "median_r2": float(np.median(r["r2"][ok])),
+            "share_above_097": float(np.mean(r["r2"][ok] > 0.97)),
+            "share_above_099": float(np.mean(r["r2"][ok] > 0.99)),
+            "median_rmse": float(np.median(r["rmse"][ok])),
+            "not_converged": int((~r["converged"][ok]).sum()),
+            "errors": r["errors"],
+            "aic_best": int(winners.get(model, 0)),
+            "time_s": per_model_s[model],
+        }
+        v = summary[model]
+        rows.append([model, round(v["median_r2"], 4), f"{100 * v['share_above_097']:.1f} %",
+                     f"{100 * v['share_above_099']:.1f} %", round(v["median_rmse"], 4),
+                     v["not_converged"], len(v["errors"]), v["aic_best"], round(v["time_s"], 2)])
+    w, a = results["weibull"], results["assouline"]
+    nested = {"assouline_r2_minus_weibull_median": float(np.nanmedian(a["r2"] - w["r2"])),
+              "assouline_better_by_aic": int(np.sum(a["aic"] < w["aic"]))}
+
+    peer_rows, peer = [], None
+    if not args.no_peers:
+        unsatfit = ensure_peer("unsatfit")
+        peer = unsatfit_all(unsatfit, curves)
+        for ours, theirs in (("van_genuchten", "vg"), ("brooks_corey", "bc")):
+            p = peer[theirs]
+            ok = np.isfinite(p["r2"])
+            d = results[ours]["r2"][ok] - p["r2"][ok]
+            peer_rows.append([ours, "fractalpore", round(summary[ours]["median_r2"], 4), 0, round(summary[ours]["time_s"], 2), "-"])
+            peer_rows.append([ours, f"unsatfit {unsatfit.__version__}", round(float(np.median(p["r2"][ok])), 4), p["failed"],
+                              round(p["time_s"], 2), f"{int(np.sum(d > 1e-6))} / {int(np.sum(d < -1e-6))}"])
+
+    grad_r2, grad_D = [], []
+    for s in samples.values():
+        d, f = s.particle_size_um, s.fraction_finer
+        if np.sum(d > 0) >= 3 and np.ptp(f) > 0:
+            g = swcc.fit_gradation(d, f)
+            grad_r2.append(g.r2)
+            grad_D.append(g.D)
+    grad_r2, grad_D = np.array(grad_r2), np.array(grad_D)
+
+    md = [f"## Figure 26: Eq. 49 on eight complete UNSODA drying curves\n",
+          "Selection rule (no fit involved): code 1092, and for each of the seven USDA textures other than "
+          "1092's with the most complete curves (psi from 0 to >= 1e4 cm, >= 10 points), the sample with the "
+          "most points. Default bounds (theta_r in [0, min theta], theta_s in [max theta, 1]).\n",
+          table(["code", "texture", "points", "max psi (cm)", "R^2 Eq. 49", "theta_r", "theta_s", "a (cm)", "lambda",
+                 "R^2 vG", "R^2 BC", "R^2 Kosugi", "R^2 Assouline"], fig26_rows),
+          f"\n## All {len(curves)} UNSODA curves with >= 6 lab drying points, five models\n",
+          "theta_s <= porosity where the porosity is given and above the measured theta; times are one pass over "
+          f"all curves per model. All {len(curves)} x 5 fits: **{total_s:.1f} s** (median of {len(runs)} runs: "
+          f"{', '.join(f'{t:.1f}' for t in runs)} s), one process.\n",
+          table(["model", "median R^2", "R^2 > 0.97", "R^2 > 0.99", "median RMSE", "not converged", "errors",
+                 "best AIC", "time (s)"], rows),
+          f"\nAssouline minus Eq. 49 R^2, median over curves: {nested['assouline_r2_minus_weibull_median']:.2e}; "
+          f"Assouline's fifth parameter lowers the AIC on {nested['assouline_better_by_aic']} of {len(curves)} curves.\n"]
+    if peer_rows:
+        md += ["\n## Peer: unsatfit on the same curves (its own starting values and bounds, theta_s unbounded)\n",
+               table(["model", "fitter", "median R^2", "failed", "time (s)", "curves where ours is better / worse by 1e-6"],
+                     peer_rows)]
+    md += [f"\n## Fractal gradation fit on {grad_r2.size} UNSODA particle-size distributions\n",
+           f"median R^2 {np.median(grad_r2):.4f}, 25th percentile {np.percentile(grad_r2, 25):.4f}; "
+           f"fitted D median {np.median(grad_D):.3f} (5-95 %: {np.percentile(grad_D, 5):.3f} - {np.percentile(grad_D, 95):.3f}); "
+           f"{int(np.sum(grad_D > 2.99))} at the D < 3 bound.\n"]
+    markdown = "\n".join(md)
+    print(markdown)
+    if args.quick:
+        return
+    IMG.mkdir(parents=True, exist_ok=True)
+    plot_figure26(samples, fig26_fits, IMG / "swcc_figure26.png")
+    plot_comparison(results, IMG / "swcc_models_unsoda.png")
+    data = {
+        "figure26": {"codes": figure26_codes(samples), "rows": fig26_rows},
+        "curves": len(curves),
+        "total_s": total_s, "runs_s": runs,
+        "models": summary, "nested": nested,
+        "unsatfit": None if peer is None else {m: {"median_r2": float(np.nanmedian(p["r2"])), "failed": p["failed"],
+                                                    "time_s": p["time_s"]} for m, p in peer.items()},
+        "gradation": {"samples": int(grad_r2.size), "median_r2": float(np.median(grad_r2)),
+                      "median_D": float(np.median(grad_D))},
+    }
+    write_results("swcc", data, markdown)
+
+
+if __name__ == "__main__":
+    main()

@@ -15,6 +15,11 @@ Run from the repository root:  flock /tmp/fractalpore-bench.lock python -m bench
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
@@ -106,6 +111,28 @@ def first_call(fn) -> float:
     t0 = time.perf_counter()
     fn()
     return time.perf_counter() - t0
+
+
+_COMPILE_SCRIPT = """
+import json, time
+import numpy as np
+from fractalpore import metrics
+im = np.random.default_rng(0).random((64, 64, 64)) < 0.5
+out = {}
+for name, fn in (("box_counting", lambda: metrics.box_counting(im)),
+                 ("lacunarity", lambda: metrics.lacunarity(im, [2, 41], progress=False)),
+                 ("succolarity", lambda: metrics.succolarity(im, direction="all"))):
+    t0 = time.perf_counter(); fn(); out[name] = time.perf_counter() - t0
+print(json.dumps(out))
+"""
+
+
+def compile_times() -> dict:
+    """First-call times in a fresh process with an empty numba cache (compilation, on a 64^3 image)."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        done = subprocess.run([sys.executable, "-c", _COMPILE_SCRIPT], env=env, capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def measure(im: np.ndarray, repeats: int, peers: bool) -> dict:
@@ -223,6 +250,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     big, count = sphere_image(512)
     made = time.perf_counter() - t0
+    compiled = compile_times()
     all_res = {}
     for n in args.sizes:
         im = np.ascontiguousarray(big[:n, :n, :n])
@@ -230,8 +258,11 @@ def main(argv=None):
         print(n, {k: v for k, v in all_res[n].items() if k.endswith("_s")}, flush=True)
     data = {"image": {"spheres": count, "gradation": "FractalGradation(2.5, 8, 40)", "box": 512,
                       "target_porosity": TARGET_POROSITY, "made_in_s": made},
+            "compile_s": compiled,
             "results": {str(n): r for n, r in all_res.items()}}
     md = report(all_res)
+    md += ("\n\nCompilation (first calls in a fresh process with an empty numba cache, 64^3 image): "
+           + ", ".join(f"{k} {v:.1f} s" for k, v in compiled.items()) + ".")
     md += (f"\n\nImage: {count} overlapping spheres (diameters from FractalGradation(2.5, 8, 40), radii 4-20 voxels) "
            f"in a periodic 512 box, voxelized at 512^3 in {made:.1f} s; 256^3 is its corner.\n")
     path = write_results("fractal_metrics", data, md)

@@ -18,7 +18,7 @@ SYMMETRIES = [(p, f) for p in itertools.permutations(range(3)) for f in itertool
 def brute_force_lacunarity(im, r):
     """<M^2>/<M>^2 over every box position, masses summed box by box in exact integers."""
     mass = sliding_window_view(im.astype(np.int64), (r, r, r)).sum(axis=(3, 4, 5))
-    return float((mass**2).sum() * mass.size) / float(mass.sum() ** 2)
+    return int((mass**2).sum()) * mass.size / int(mass.sum()) ** 2  # Python ints: correctly rounded
 
 
 def apply_symmetry(im, perm, flips):
@@ -32,7 +32,7 @@ def test_matches_brute_force_on_small_images(shape):
     sizes = list(range(1, min(shape) + 1))
     lac = metrics.lacunarity(im, sizes, progress=False)
     expected = [brute_force_lacunarity(im, r) for r in sizes]
-    assert_allclose(lac.values, expected, rtol=1e-14)
+    assert_array_equal(lac.values, expected)  # exact: both are the rounded quotient of the same integers
     assert_allclose(lac.mean_mass, [sliding_window_view(im, (r,) * 3).sum(axis=(3, 4, 5)).mean() for r in sizes])
 
 

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy import ndimage
 
@@ -86,6 +88,27 @@ def test_matches_brute_force_flood_on_random_and_graded_images(shape, porosity):
             for d, row in zip(suc.direction, suc.values):
                 expected = [brute_force_succolarity(im, b, d, normalization) for b in sizes]
                 assert_allclose(row, expected, rtol=1e-12, err_msg=f"{d} {normalization}")
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    perm=st.permutations([0, 1, 2]),
+    flips=st.tuples(st.booleans(), st.booleans(), st.booleans()),
+)
+def test_directions_follow_the_image_under_flips_and_axis_swaps(seed, perm, flips):
+    # cube sides that every size divides, so that the box grid maps onto itself
+    rng = np.random.default_rng(seed)
+    im = rng.random((8, 8, 8)) < 0.4
+    im[0, 0, 0] = True
+    moved = np.transpose(im[tuple(slice(None, None, -1) if f else slice(None) for f in flips)], perm)
+    before = metrics.succolarity(im, [1, 2, 4], direction="all")
+    after = metrics.succolarity(moved, [1, 2, 4], direction="all")
+    for d, row in zip(before.direction, before.values):
+        axis = "xyz".index(d[0])
+        sign = d[1] if not flips[axis] else {"+": "-", "-": "+"}[d[1]]
+        new = "xyz"[perm.index(axis)] + sign
+        assert_allclose(after.values[after.direction.index(new)], row, rtol=1e-13, err_msg=f"{d} -> {new}")
 
 
 def test_paper_normalization_of_a_full_cube_is_b_cubed_over_n_squared():

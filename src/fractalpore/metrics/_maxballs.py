@@ -110,38 +110,54 @@ def _mark_centres(k_map, T, V, need, neighbours, lengths, reach_of, prune, code,
     """
     nx, ny, nz = k_map.shape
     n_nb = neighbours.shape[0]
+    flat = k_map.reshape(nx * ny * nz)
+    step = np.empty(n_nb, np.int64)  # neighbour offsets in the flat array
+    for q in range(n_nb):
+        step[q] = (neighbours[q, 0] * ny + neighbours[q, 1]) * nz + neighbours[q, 2]
     for i in nb.prange(nx):
         cnt = 0
         for j in range(ny):
+            inner = 0 < i < nx - 1 and 0 < j < ny - 1
+            base = (i * ny + j) * nz
             for l in range(nz):
-                k = int(k_map[i, j, l])
+                p = base + l
+                k = int(flat[p])
                 if T[k] < 0:
                     code[i, j, l] = -2
                     continue
                 best = -1
                 if prune:
-                    v = V[k]
-                    best_score = -1e300
+                    interior = inner and 0 < l < nz - 1  # all 26 neighbours exist: no bounds tests
                     for q in range(n_nb):
-                        ii = i + neighbours[q, 0]
-                        jj = j + neighbours[q, 1]
-                        ll = l + neighbours[q, 2]
-                        if ii < 0 or ii >= nx or jj < 0 or jj >= ny or ll < 0 or ll >= nz:
+                        if not interior and not _inside(i + neighbours[q, 0], j + neighbours[q, 1], l + neighbours[q, 2], nx, ny, nz):
                             continue
-                        kn = int(k_map[ii, jj, ll])
-                        if kn >= need[neighbours[q, 3], k]:
+                        if flat[p + step[q]] >= need[k, neighbours[q, 3]]:
                             best = -2
                             break
-                        vn = V[kn]
-                        if vn > v or (vn == v and neighbours[q, 4] > 0):
-                            score = reach_of[kn] - lengths[q]
-                            if score > best_score:
-                                best_score = score
-                                best = q
+                    if best == -1:
+                        # a kept centre (about a quarter of the pore voxels): pick its shield
+                        v = V[k]
+                        best_score = -1e300
+                        for q in range(n_nb):
+                            if not interior and not _inside(i + neighbours[q, 0], j + neighbours[q, 1], l + neighbours[q, 2], nx, ny, nz):
+                                continue
+                            kn = int(flat[p + step[q]])
+                            vn = V[kn]
+                            # branch-free selects: which neighbours rank higher is unpredictable
+                            ranks_above = (vn > v) | ((vn == v) & (neighbours[q, 4] > 0))
+                            score = reach_of[kn] - lengths[q] if ranks_above else -1e300
+                            better = score > best_score
+                            best_score = score if better else best_score
+                            best = q if better else best
                 code[i, j, l] = best
                 if best != -2:
                     cnt += 1
         counts[i] = cnt
+
+
+@nb.njit(cache=True, inline="always")
+def _inside(i, j, l, nx, ny, nz):
+    return 0 <= i < nx and 0 <= j < ny and 0 <= l < nz
 
 
 @nb.njit(cache=True, parallel=True)
@@ -179,8 +195,7 @@ def _collect_centres(k_map, code, offsets, k_max, neighbours, cy, cz, ck, cq, cn
 @nb.njit(cache=True, inline="always")
 def _fill_max(row, a, b, v):
     for l in range(a, b + 1):
-        if row[l] < v:
-            row[l] = v
+        row[l] = max(row[l], v)  # branch-free: vectorises
 
 
 @nb.njit(cache=True, inline="always")
@@ -289,6 +304,8 @@ def paint_largest_balls(k_map: np.ndarray, T: np.ndarray, V: np.ndarray, prune: 
     need = neighbour_thresholds(T)
     lengths = np.sqrt((_NEIGHBOURS[:, :3] ** 2).sum(axis=1).astype(np.float64))
     reach_of = np.sqrt(np.maximum(T, 0).astype(np.float64))
+    # float32 like k_map (exact below 2^24), one row of three thresholds per k
+    need = np.ascontiguousarray(need.T, dtype=np.float32)
     _mark_centres(k_map, T, V, need, _NEIGHBOURS, lengths, reach_of, prune, code, counts)
     offsets = np.zeros(nx + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])

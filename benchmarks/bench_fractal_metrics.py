@@ -145,7 +145,7 @@ def measure(im: np.ndarray, repeats: int, peers: bool) -> dict:
     # ours, each after its first call (cache load or compile, reported apart)
     res["first_call_s"] = {
         "box_counting": first_call(lambda: metrics.box_counting(im)),
-        "lacunarity": first_call(lambda: metrics.lacunarity(im, [2], progress=False)),
+        "lacunarity": first_call(lambda: metrics.lacunarity(im, [2, 41], progress=False)),
         "succolarity": first_call(lambda: metrics.succolarity(im, direction="z+")),
     }
     res["box_counting_s"], _ = median_time(lambda: metrics.box_counting(im), repeats, 0)
@@ -250,6 +250,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     big, count = sphere_image(512)
     made = time.perf_counter() - t0
+    load_before = os.getloadavg()
     compiled = compile_times()
     all_res = {}
     for n in args.sizes:
@@ -259,9 +260,12 @@ def main(argv=None):
     data = {"image": {"spheres": count, "gradation": "FractalGradation(2.5, 8, 40)", "box": 512,
                       "target_porosity": TARGET_POROSITY, "made_in_s": made},
             "compile_s": compiled,
+            "load_average_1min": {"start": load_before[0], "end": os.getloadavg()[0]},
             "results": {str(n): r for n, r in all_res.items()}}
     md = report(all_res)
-    md += ("\n\nCompilation (first calls in a fresh process with an empty numba cache, 64^3 image): "
+    md += (f"\n\nThe machine is shared: its 1-minute load average was {load_before[0]:.1f} at the start and "
+           f"{os.getloadavg()[0]:.1f} at the end of this run (2 cores; above 2 the timings are inflated by other work)."
+           "\n\nCompilation (first calls in a fresh process with an empty numba cache, 64^3 image): "
            + ", ".join(f"{k} {v:.1f} s" for k, v in compiled.items()) + ".")
     md += (f"\n\nImage: {count} overlapping spheres (diameters from FractalGradation(2.5, 8, 40), radii 4-20 voxels) "
            f"in a periodic 512 box, voxelized at 512^3 in {made:.1f} s; 256^3 is its corner.\n")

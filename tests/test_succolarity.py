@@ -144,6 +144,8 @@ def test_bad_input_is_refused_with_the_argument_named():
         metrics.succolarity(im, direction="up")
     with pytest.raises(ValueError, match="`direction` must be one of"):
         metrics.succolarity(im, direction=["z+", "w"])
+    with pytest.raises(TypeError, match="`direction` must be a string"):
+        metrics.succolarity(im, direction=2)
     with pytest.raises(ValueError, match="at least one direction"):
         metrics.succolarity(im, direction=[])
     with pytest.raises(ValueError, match="`normalization` must be one of"):

@@ -113,6 +113,8 @@ def succolarity(im, sizes=None, direction="z+", normalization: str = "unit") -> 
     elif single:
         directions = (check_choice("direction", direction, DIRECTIONS),)
     else:
+        if not isinstance(direction, (list, tuple)):
+            raise TypeError(f"`direction` must be a string, a list or tuple of strings, or 'all', got {direction!r}")
         directions = tuple(check_choice("direction", d, DIRECTIONS) for d in direction)
         if not directions:
             raise ValueError("`direction` must name at least one direction")

@@ -292,3 +292,25 @@ def test_bad_input_is_refused_with_the_argument_named():
         pore_size_distribution(im, pore=im)
     with pytest.raises(ValueError, match="where `pore` is False"):
         pore_size_distribution(ps, pore=np.zeros_like(im))
+
+
+def test_plots_draw_the_curve_its_weibull_fit_and_a_map_slice():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from fractalpore import plots
+
+    im = random_spheres((24, 24, 24), 20, 2, 6, 12)
+    size_map = pore_size_map(im)
+    psd = pore_size_distribution(size_map)
+    w = fp.fit.weibull(psd.radii, psd.cumulative)
+    fig, (a, b) = plt.subplots(1, 2)
+    plots.pore_size_curve_plot(psd, w, ax=a, label="spheres")
+    assert len(a.lines) == 2
+    assert_allclose(a.lines[0].get_ydata(), psd.cumulative)
+    plots.pore_size_map_slice(size_map, axis=0, index=3, ax=b)
+    shown = b.images[0].get_array()
+    assert_array_equal(shown.mask, size_map[3].T == 0)
+    plt.close(fig)

@@ -3,7 +3,9 @@
 from ._images import image_slice
 from ._fractal import box_counting_plot, lacunarity_plot, succolarity_plot
 from ._swcc import swcc_model_comparison_plot, swcc_plot
+from ._poresize import pore_size_curve_plot, pore_size_map_slice
 
 __all__: list[str] = ["image_slice"]
 __all__ += ["box_counting_plot", "lacunarity_plot", "succolarity_plot"]
 __all__ += ["swcc_plot", "swcc_model_comparison_plot"]
+__all__ += ["pore_size_curve_plot", "pore_size_map_slice"]

@@ -184,7 +184,7 @@ def main(argv=None):
         f"Against the plain painting of every pore voxel's ball: {oracle_differing} voxels differ.\n\n"
         "Errors are against our exact map: max |dF| is the largest gap between the cumulative pore "
         "size curves, voxels differing the fraction of pore voxels whose size differs by more than "
-        "1e-4 voxel.\n\n" + table(header, body) + "\n\n"
+        "1e-4 voxel, mean |dr| the mean difference over the pore voxels.\n\n" + table(header, body) + "\n\n"
         f"Peers: porespy {versions['porespy']}, localthickness {versions['localthickness']}, edt {versions['edt']}.\n"
     )
     write_results("pore_size", {"size": n, "porosity": phi, "threads": threads, "edt_seconds": t_edt,

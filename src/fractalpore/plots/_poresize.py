@@ -69,8 +69,7 @@ def pore_size_map_slice(size_map, axis: int = 2, index: int | None = None, voxel
     index = size_map.shape[axis] // 2 if index is None else index
     plane = np.take(size_map, index, axis=axis).T * voxel_size
     ax = ax or plt.gca()
-    colours = plt.get_cmap(cmap).copy()
-    colours.set_bad("0.6")
+    colours = plt.get_cmap(cmap).with_extremes(bad="0.6")
     shown = ax.imshow(np.ma.masked_equal(plane, 0.0), origin="lower", cmap=colours, interpolation="nearest")
     ax.figure.colorbar(shown, ax=ax, label=f"pore radius ({units})")
     names = [n for k, n in enumerate("xyz") if k != axis]

@@ -64,13 +64,14 @@ def lacunarity(im, sizes, progress: bool = True) -> Lacunarity:
     -----
     The sums of M and M^2 are exact integers, and each size costs O(voxels) whatever r is.
     M comes from a prefix count of the image over x and z (one table for all sizes), summed
-    over a sliding window of r rows along y and differenced r apart along z.  The table is
-    kept modulo 2^16 while r^3 < 2^16 (r <= 40) and modulo 2^32 above; since 0 <= M <= r^3
-    the wrapped differences are exact.  M^2 is summed in 64 bits per row of positions and the
+    over a sliding window of r rows along y and differenced along z.  The table is kept
+    modulo 2^16 and a box is cut along z into slices of fewer than 2^16 voxels each (one slice
+    up to r = 40, at most six up to r = 72); above r = 72 the table is kept modulo 2^32.
+    Since every slice mass lies in [0, modulus), the wrapped differences are exact.  M^2 is summed in 64 bits per row of positions and the
     row sums are carried in two 32-bit halves, so nothing overflows at 512^3 or far beyond (at
     r = 64 the total is 6e18, at r = 256 it is 5e21); a shape whose single row sum could pass
     2^63 is refused.  Lambda is the correctly rounded quotient of the exact integers.  Peak
-    extra memory is one table: 2 bytes per voxel, or 4 when a size above 40 is asked for.
+    extra memory is one table: 2 bytes per voxel, or 4 when a size above 72 is asked for.
 
     For a Bernoulli field of density p, Lambda(r) = 1 + (1 - p) / (p r^3); for an image that
     is all pore, Lambda = 1.
@@ -101,20 +102,33 @@ def lacunarity(im, sizes, progress: bool = True) -> Lacunarity:
     chunks = nb.get_num_threads()
     table, table_dtype = None, None
     for j, r in enumerate(tqdm(sizes.tolist(), desc="lacunarity", disable=None if progress else True)):
-        # box masses are recovered modulo the table's word size: 16 bits hold M <= r^3 up to r = 40
-        dtype, mask = (np.uint16, 0xFFFF) if r**3 < 2**16 else (np.int32, -1)
+        dtype, mask, cuts = _word_plan(r)
         if dtype is not table_dtype:
             table = None  # free the narrow table before the wide one is built
             table = np.empty((nx + 1, ny, nz + 1), dtype)
             _prefix_xz(im8, table)
             table_dtype = dtype
-        parts = _gliding_moments(table, r, np.int32(mask), min(chunks, nx - r + 1))
+        parts = _gliding_moments(table, r, cuts, np.int32(mask), min(chunks, nx - r + 1))
         s1 = sum((int(h) << 32) + int(lo) for h, lo in parts[:, :2])
         s2 = sum((int(h) << 32) + int(lo) for h, lo in parts[:, 2:])
         positions = (nx - r + 1) * (ny - r + 1) * (nz - r + 1)
         values[j] = (s2 * positions) / (s1 * s1)  # int / int: correctly rounded
         mean_mass[j] = s1 / positions
     return Lacunarity(sizes, values, mean_mass)
+
+
+def _word_plan(r: int) -> tuple[type, int, np.ndarray]:
+    """Table word, its mask, and the z cuts of an r-box into slices whose masses fit the word.
+
+    Masses are recovered from wrapped differences, so every slice of the box between two cuts
+    must hold fewer than 2^16 voxels for the 16-bit table: r^2 * (slice depth) < 2^16.  Up to
+    six slices (r <= 72) the 16-bit table stays faster than a 32-bit one with a single slice.
+    """
+    if r <= 255:
+        depth = min(r, 0xFFFF // (r * r))
+        if -(-r // depth) <= 6:
+            return np.uint16, 0xFFFF, np.append(np.arange(0, r, depth), r).astype(np.int64)
+    return np.int32, -1, np.array([0, r], np.int64)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -134,7 +148,7 @@ def _prefix_xz(im, out):
 
 
 @nb.njit(cache=True, parallel=True)
-def _gliding_moments(table, r, mask, chunks):
+def _gliding_moments(table, r, cuts, mask, chunks):
     """Sums of M and M^2 over all box positions, per chunk of x positions, as (hi, lo) 32-bit halves.
 
     Returns an int64 array (chunks, 4): hi and lo of sum M, hi and lo of sum M^2; each sum is
@@ -142,10 +156,11 @@ def _gliding_moments(table, r, mask, chunks):
     ``table[px + r, y] - table[px, y]`` is the z-prefix count of the column x in [px, px + r)
     of row y.  For each x position the sum of r such rows slides along y (add the row
     entering, drop the one leaving), and the box masses of a whole z row of positions are
-    differences of that running sum r apart.  All of it is wrap-around integer arithmetic in
-    the table's word size, reduced by ``mask`` at the end, exact because 0 <= M <= mask.  Per
-    position that is four table loads and one running-sum update in 16-bit vector lanes (for
-    r <= 40), with no int64 summed-volume table (1 GiB at 512^3) and no 8-corner lookups:
+    differences of that running sum across the box, summed over the z slices between
+    ``cuts``.  All of it is wrap-around integer arithmetic in the table's word size, reduced by
+    ``mask`` per slice, exact because every slice mass lies in [0, mask].  Per position that
+    is four table loads and one running-sum update in 16-bit vector lanes (r <= 72), with no
+    int64 summed-volume table (1 GiB at 512^3) and no 8-corner lookups:
     r = 2, 3, ..., 64 at 512^3 take 2.7 s on 2 cores, where a numpy summed-volume table takes
     3.3 s per size (benchmarks/results/fractal_metrics.md).
     """
@@ -158,7 +173,7 @@ def _gliding_moments(table, r, mask, chunks):
         running = np.empty(nz1, table.dtype)
         # a view r ahead, indexed by the loop counter: ``running[k + r]`` would go through
         # numba's negative-index check and turn the loop into gathers (2x slower)
-        ahead = running[r:]
+        mass = np.empty(qz, np.int32)
         hi1 = 0
         lo1 = 0
         hi2 = 0
@@ -181,10 +196,19 @@ def _gliding_moments(table, r, mask, chunks):
                     high_out = table[px + r, py - 1]
                     for k in range(nz1):
                         running[k] = running[k] + high[k] - low[k] - high_out[k] + low_out[k]
+                # box masses: the slices between consecutive cuts, each exact after the mask;
+                # views indexed by the loop counter (``running[k + c]`` would go through numba's
+                # negative-index check and turn the loops into gathers, 2x slower)
+                mass[:] = 0
+                for j in range(cuts.size - 1):
+                    top = running[cuts[j + 1] :]
+                    bottom = running[cuts[j] :]
+                    for k in range(qz):
+                        mass[k] += (top[k] - bottom[k]) & mask
                 s1 = 0
                 s2 = 0
                 for k in range(qz):
-                    m = np.int64(np.int32((ahead[k] - running[k]) & mask))
+                    m = np.int64(mass[k])
                     s1 += m
                     s2 += m * m
                 hi1 += s1 >> 32

@@ -71,13 +71,14 @@ def test_sums_of_mass_squared_do_not_overflow_at_512_cubed():
         assert value == (s2 * n**3) / (s1 * s1)
 
 
-def test_box_sides_over_255_stay_exact():
-    # a product image a(x) b(y) c(z) has box masses A(px) B(py) C(pz) from 1-D window sums,
-    # so the exact moments are products of 1-D sums even at r = 256 (the 16-bit prefix path)
+def test_large_box_sides_stay_exact_on_every_word_plan():
+    # a product image a(x) b(y) c(z) has box masses A(px) B(py) C(pz) from 1-D window sums, so
+    # the exact moments are products of 1-D sums: r = 2 and 40 use one 16-bit slice, 41 to 72
+    # cut the box into 2 to 6 slices, 73 and above use the 32-bit table
     rng = np.random.default_rng(3)
     a, b, c = (rng.random(n) < 0.7 for n in (260, 261, 262))
     im = a[:, None, None] & b[None, :, None] & c[None, None, :]
-    sizes = [2, 256, 260]
+    sizes = [2, 40, 41, 64, 72, 73, 256, 260]
     lac = metrics.lacunarity(im, sizes, progress=False)
     for r, value in zip(sizes, lac.values):
         w = [sliding_window_view(v.astype(np.int64), r).sum(axis=1) for v in (a, b, c)]

@@ -93,9 +93,22 @@ def test_auto_fit_range_drops_the_bent_end():
     assert_allclose(np.diff(np.log(counts[:5])) / np.diff(np.log(sizes[:5])), -2.8)
 
 
-def test_auto_fit_range_on_the_sponge_keeps_every_size():
-    bc = metrics.box_counting(fractals.menger_sponge(3), sizes=[1, 3, 9, 27], fit_range="auto")
+def test_auto_fit_range_on_the_sponge_keeps_every_unsaturated_size():
+    # at s = 81 the single box holds sponge: N = 1 says nothing, so the fit stops at 27
+    bc = metrics.box_counting(fractals.menger_sponge(4), sizes=[1, 3, 9, 27, 81], fit_range="auto")
     assert bc.fit_range == (1, 27)
+    assert_allclose(bc.dimension, fractals.menger_dimension, rtol=0, atol=1e-9)
+
+
+def test_auto_fit_range_leaves_out_sizes_where_every_box_holds_pore():
+    # a dense image: above the largest solid feature every box holds pore, N = (n/s)^3 exactly,
+    # a straight line of slope 3 that must not be taken for the scaling range
+    rng = np.random.default_rng(99)
+    im = rng.random((64, 64, 64)) < 0.9
+    bc = metrics.box_counting(im, sizes=[1, 2, 4, 8, 16, 32], fit_range=None)
+    assert_array_equal(bc.counts[2:], (64 // bc.sizes[2:]) ** 3)  # saturated from s = 4 on
+    with pytest.raises(FitError, match="fewer than 3 box sizes leave a box without pore"):
+        metrics.box_counting(im, sizes=[1, 2, 4, 8, 16, 32], fit_range="auto")
 
 
 def test_scaling_range_reports_curves_without_a_straight_part():

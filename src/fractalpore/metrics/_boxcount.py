@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from .._fitting import FitError
 from .._validation import as_bool_image, check_choice
 from ._scaling import as_sizes, loglog_line, power_of_two_sizes, scaling_range
 
@@ -74,7 +75,9 @@ def box_counting(im, sizes=None, fit_range=None) -> BoxCounting:
     fit_range : None, "auto" or (int, int)
         Which sizes enter the fit.  None (default): all of them.  "auto": the straight part
         found by :func:`scaling_range` (the "linear part within the cutoff lengths" of the
-        study).  (s_min, s_max): the sizes with s_min <= s <= s_max, at least two.
+        study) among the sizes at which some box holds no pore (where every box holds pore,
+        N(s) = ceil(n/s)^3 says nothing about the pore space and would always look straight,
+        with slope 3).  (s_min, s_max): the sizes with s_min <= s <= s_max, at least two.
 
     Returns
     -------
@@ -109,18 +112,27 @@ def box_counting(im, sizes=None, fit_range=None) -> BoxCounting:
     else:
         sizes = as_sizes(sizes, max(im.shape), min_count=2)
     counts = _box_counts(im, sizes)
-    lo, hi = _resolve_fit_range(fit_range, sizes, counts)
+    lo, hi = _resolve_fit_range(fit_range, sizes, counts, im.shape)
     use = (sizes >= lo) & (sizes <= hi)
     slope, intercept, r2 = loglog_line(sizes[use], counts[use])
     return BoxCounting(sizes, counts, -slope, intercept, r2, (lo, hi))
 
 
-def _resolve_fit_range(fit_range, sizes: np.ndarray, counts: np.ndarray) -> tuple[int, int]:
+def _resolve_fit_range(fit_range, sizes: np.ndarray, counts: np.ndarray, shape) -> tuple[int, int]:
     if fit_range is None:
         return int(sizes[0]), int(sizes[-1])
     if isinstance(fit_range, str):
         check_choice("fit_range", fit_range, ("auto",))
-        return scaling_range(sizes, counts)
+        # where every box holds pore, N(s) = ceil(n/s)^3 whatever the pore structure: a straight
+        # line of slope 3 that would always win as the widest straight run, so it is left out
+        boxes = np.prod([-(-n // sizes) for n in shape], axis=0)
+        informative = counts < boxes
+        if np.count_nonzero(informative) < 3:
+            raise FitError(
+                "fewer than 3 box sizes leave a box without pore (the pore space fills every box "
+                "at the others): no scaling range to find; use smaller sizes or give `fit_range`"
+            )
+        return scaling_range(sizes[informative], counts[informative])
     try:
         lo, hi = (float(v) for v in fit_range)
     except (TypeError, ValueError):

@@ -30,6 +30,8 @@ from ._common import ensure_peer, median_time, table, write_results
 
 IMG = Path(__file__).resolve().parent.parent / "docs" / "img"
 
+WIDE = {"theta_r": (0.0, 1.0), "theta_s": (0.0, 1.0)}
+
 USDA_TEXTURES = {
     "sand", "loamy sand", "sandy loam", "loam", "silt loam", "silt", "sandy clay loam",
     "clay loam", "silty clay loam", "sandy clay", "silty clay", "clay",
@@ -210,12 +212,19 @@ def main(argv=None):
         unsatfit = ensure_peer("unsatfit")
         peer = unsatfit_all(unsatfit, curves)
         for ours, theirs in (("van_genuchten", "vg"), ("brooks_corey", "bc")):
+            # like for like: unsatfit bounds theta_r and theta_s only by [0, inf), so ours get [0, 1]
+            t0 = time.perf_counter()
+            wide = np.array([swcc.fit(s.psi_cm, s.theta, ours, bounds=WIDE).r2 for s in curves])
+            wide_s = time.perf_counter() - t0
             p = peer[theirs]
             ok = np.isfinite(p["r2"])
-            d = results[ours]["r2"][ok] - p["r2"][ok]
-            peer_rows.append([ours, "fractalpore", round(summary[ours]["median_r2"], 4), 0, round(summary[ours]["time_s"], 2), "-"])
-            peer_rows.append([ours, f"unsatfit {unsatfit.__version__}", round(float(np.median(p["r2"][ok])), 4), p["failed"],
-                              round(p["time_s"], 2), f"{int(np.sum(d > 1e-6))} / {int(np.sum(d < -1e-6))}"])
+            d = wide[ok] - p["r2"][ok]
+            peer_rows.append([ours, "fractalpore", round(float(np.median(wide)), 4), 0, round(wide_s, 2), "-"])
+            peer_rows.append([ours, f"unsatfit {unsatfit.__version__}", round(float(np.median(p["r2"][ok])), 4),
+                              p["failed"], round(p["time_s"], 2), f"{int(np.sum(d > 1e-6))} / {int(np.sum(d < -1e-6))}"])
+            p["ours_wide_median_r2"] = float(np.median(wide))
+            p["ours_wide_time_s"] = wide_s
+            p["ours_better"], p["ours_worse"] = int(np.sum(d > 1e-6)), int(np.sum(d < -1e-6))
 
     grad_r2, grad_D = [], []
     for s in samples.values():
@@ -241,7 +250,10 @@ def main(argv=None):
           f"\nAssouline minus Eq. 49 R^2, median over curves: {nested['assouline_r2_minus_weibull_median']:.2e}; "
           f"Assouline's fifth parameter lowers the AIC on {nested['assouline_better_by_aic']} of {len(curves)} curves.\n"]
     if peer_rows:
-        md += ["\n## Peer: unsatfit on the same curves (its own starting values and bounds, theta_s unbounded)\n",
+        md += ["\n## Peer: unsatfit on the same curves\n",
+               "unsatfit with its own starting values (`get_wrf_vg`, `get_wrf_bc`) and bounds (theta_s, theta_r in "
+               "[0, inf)); ours with theta_r and theta_s both in [0, 1], the same box in practice, and its "
+               "default starts.\n",
                table(["model", "fitter", "median R^2", "failed", "time (s)", "curves where ours is better / worse by 1e-6"],
                      peer_rows)]
     md += [f"\n## Fractal gradation fit on {grad_r2.size} UNSODA particle-size distributions\n",
@@ -260,8 +272,10 @@ def main(argv=None):
         "curves": len(curves),
         "total_s": total_s, "runs_s": runs,
         "models": summary, "nested": nested,
-        "unsatfit": None if peer is None else {m: {"median_r2": float(np.nanmedian(p["r2"])), "failed": p["failed"],
-                                                    "time_s": p["time_s"]} for m, p in peer.items()},
+        "unsatfit": None if peer is None else {
+            m: {"median_r2": float(np.nanmedian(p["r2"])), "failed": p["failed"], "time_s": p["time_s"],
+                "ours_wide_median_r2": p["ours_wide_median_r2"], "ours_wide_time_s": p["ours_wide_time_s"],
+                "ours_better": p["ours_better"], "ours_worse": p["ours_worse"]} for m, p in peer.items()},
         "gradation": {"samples": int(grad_r2.size), "median_r2": float(np.median(grad_r2)),
                       "median_D": float(np.median(grad_D))},
     }

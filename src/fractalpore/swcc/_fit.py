@@ -96,8 +96,12 @@ class _Model:
     grad: Callable  # dSe/dz for the internal parameters z of the shape parameters
     shape: tuple
     default_bounds: Callable  # (psi_lo, psi_hi) -> list of native (lo, hi) per shape parameter
-    grid: Callable  # (psi_lo, psi_hi) -> one meshgrid array (native values) per shape parameter
+    grid: Callable  # (distinct positive suctions) -> one meshgrid array (native values) per shape parameter
     starts: int = 1  # converged refinements kept by default (see `fit`)
+    # (distinct positive suctions) -> edges of intervals of the first shape parameter that are
+    # each one basin (Brooks-Corey's psi_b between measured suctions); None: basins are the
+    # grid's local minima
+    intervals: Callable | None = None
     names: tuple = field(init=False)
 
     def __post_init__(self):
@@ -127,16 +131,30 @@ def _grid2(first, second):
     return tuple(np.meshgrid(first, second, indexing="ij"))
 
 
-def _scale_grid(psi_lo, psi_hi, n=40):
+def _scale_grid(suctions, n=40):
     # suction scales from a decade below the first measured suction to a decade above the last
-    return np.geomspace(psi_lo / 10.0, psi_hi * 10.0, n)
+    return np.geomspace(suctions[0] / 10.0, suctions[-1] * 10.0, n)
 
 
 _EXPONENTS = np.geomspace(0.03, 10.0, 30)
 
 
-def _assouline_grid(psi_lo, psi_hi):
-    a = np.geomspace(psi_lo / 10.0, psi_hi * 10.0, 30)
+def _air_entry_intervals(suctions):
+    # Brooks-Corey's SSE is smooth in psi_b only between measured suctions (each point switches
+    # from Se = 1 to the power law as psi_b passes it): one basin per interval, and one below
+    # the first suction (down to the default lower bound) where every point is on the power law
+    return np.concatenate([[suctions[0] * 1e-3], suctions])
+
+
+def _air_entry_grid(suctions):
+    edges = np.log(_air_entry_intervals(suctions))
+    inside = edges[:-1, None] + np.diff(edges)[:, None] * np.array([0.05, 0.35, 0.65, 0.95])
+    return _grid2(np.exp(inside.ravel()), _EXPONENTS)
+
+
+def _assouline_grid(suctions):
+    psi_hi = suctions[-1]
+    a = np.geomspace(suctions[0] / 10.0, psi_hi * 10.0, 30)
     lam = np.geomspace(0.03, 10.0, 24)
     frac = np.array([0.0, 0.01, 0.05, 0.15, 0.3, 0.5, 0.75, 0.95])  # psi_max / psi_L
     A, L, F = np.meshgrid(a, lam, frac, indexing="ij")
@@ -152,7 +170,7 @@ MODEL_SPECS = {
         _models._grad_weibull,
         (_ShapeParam("a", "log"), _ShapeParam("lam", "log")),
         lambda lo, hi: [(lo * 1e-3, hi * 1e3), (1e-3, 50.0)],
-        lambda lo, hi: _grid2(_scale_grid(lo, hi), _EXPONENTS),
+        lambda suctions: _grid2(_scale_grid(suctions), _EXPONENTS),
     ),
     "van_genuchten": _Model(
         _models.van_genuchten,
@@ -160,7 +178,7 @@ MODEL_SPECS = {
         _models._grad_van_genuchten,
         (_ShapeParam("alpha", "log"), _ShapeParam("n", "log_excess")),
         lambda lo, hi: [(1e-3 / hi, 1e3 / lo), (1.0, 50.0)],
-        lambda lo, hi: _grid2(1.0 / _scale_grid(lo, hi), 1.0 + _EXPONENTS),
+        lambda suctions: _grid2(1.0 / _scale_grid(suctions), 1.0 + _EXPONENTS),
     ),
     "brooks_corey": _Model(
         _models.brooks_corey,
@@ -168,9 +186,9 @@ MODEL_SPECS = {
         _models._grad_brooks_corey,
         (_ShapeParam("psi_b", "log"), _ShapeParam("lam", "log")),
         lambda lo, hi: [(lo * 1e-3, hi), (1e-3, 50.0)],
-        lambda lo, hi: _grid2(np.geomspace(lo / 10.0, hi, 50), _EXPONENTS),
-        # the kink at psi_b leaves one local minimum per interval between measured suctions
-        starts=4,
+        _air_entry_grid,
+        starts=2,
+        intervals=_air_entry_intervals,
     ),
     "kosugi": _Model(
         _models.kosugi,
@@ -178,7 +196,7 @@ MODEL_SPECS = {
         _models._grad_kosugi,
         (_ShapeParam("h_m", "log"), _ShapeParam("sigma", "log")),
         lambda lo, hi: [(lo * 1e-3, hi * 1e3), (1e-2, 20.0)],
-        lambda lo, hi: _grid2(_scale_grid(lo, hi), np.geomspace(0.05, 10.0, 30)),
+        lambda suctions: _grid2(_scale_grid(suctions), np.geomspace(0.05, 10.0, 30)),
         starts=2,
     ),
     "assouline": _Model(
@@ -293,6 +311,14 @@ def fit(psi, theta, model: str = "weibull", bounds: dict | None = None, *, start
         three decades of the measured suctions, exponents in [1e-3, 50] (Kosugi sigma in
         [0.01, 20], van Genuchten n in (1, 50]), Assouline psi_L in [max psi, inf].  Equal
         bounds hold a parameter fixed (e.g. ``{"theta_s": (phi, phi)}``).
+    starts : int, optional
+        How many converged local refinements to keep the best of.  They start from the best
+        grid point of each basin (the grid's local minima; for Brooks-Corey each interval of
+        psi_b between measured suctions, where its surface is smooth, and the start stays in
+        it), best first; a start that does not converge is replaced by the next grid point,
+        up to ``starts + 4`` starts in all.  The defaults are measured on the 684 UNSODA
+        curves against 8 starts: Weibull and van Genuchten 1 (8 starts improve no R^2 by
+        1e-6), Kosugi, Assouline and Brooks-Corey 2 (1 start misses 1, 2 and 43 curves).
 
     Returns
     -------
@@ -339,15 +365,27 @@ def fit(psi, theta, model: str = "weibull", bounds: dict | None = None, *, start
     log_psi = _models._log_suction(psi)
 
     # 1. grid over the shape parameters, (theta_r, theta_s) solved exactly at each point
-    grid = spec.grid(psi_lo, psi_hi)
+    grid = spec.grid(np.unique(positive))
     zg = np.stack([np.clip(_to_z(p.kind, g.ravel()), z_lo[i], z_hi[i]) for i, (p, g) in enumerate(zip(spec.shape, grid), 2)])
     se = spec.se(log_psi[None, :], *[_from_z(p.kind, zg[i])[:, None] for i, p in enumerate(spec.shape)])
     r, s, sse = _box_lsq(se, theta, z_lo[0], z_hi[0], z_lo[1], z_hi[1])
     sse = np.where(np.isfinite(sse), sse, np.inf)
-    # starts: the grid's local minima (distinct basins) best first, then the other grid points
-    # best first as fall-backs for a start that does not converge
+    # starts: the best grid point of each basin, best first, then the other grid points best
+    # first as fall-backs for a start that does not converge
     cube = sse.reshape(grid[0].shape)
-    basin = (minimum_filter(cube, size=3, mode="constant", cval=np.inf) == cube).ravel()
+    first_lo = np.full(sse.size, z_lo[2])
+    first_hi = np.full(sse.size, z_hi[2])
+    if spec.intervals is not None and free[2]:
+        edges = _to_z(spec.shape[0].kind, spec.intervals(np.unique(positive)))
+        which = np.clip(np.searchsorted(edges, zg[0], side="right") - 1, 0, edges.size - 2)
+        best_in = np.full(edges.size - 1, np.inf)
+        np.minimum.at(best_in, which, sse)
+        basin = sse == best_in[which]
+        # each start stays in its interval, where the surface is smooth
+        first_lo = np.maximum(first_lo, edges[which])
+        first_hi = np.minimum(first_hi, edges[which + 1])
+    else:
+        basin = (minimum_filter(cube, size=3, mode="constant", cval=np.inf) == cube).ravel()
     order = np.argsort(np.where(basin, sse, np.inf), kind="stable")[: basin.sum()]
     order = np.concatenate([order, np.argsort(np.where(basin, np.inf, sse), kind="stable")])
 
@@ -372,9 +410,13 @@ def fit(psi, theta, model: str = "weibull", bounds: dict | None = None, *, start
             break
         z0 = np.concatenate([[r[k], s[k]], zg[:, k]])
         z0 = np.where(free, z0, z_lo)
+        lo, hi = z_lo.copy(), z_hi.copy()
+        lo[2], hi[2] = first_lo[k], first_hi[k]
+        if free[2] and not lo[2] < hi[2]:
+            continue  # an interval that the given bounds exclude
         if n_free:
             result = least_squares(
-                residual, z0[free], jac=jacobian, args=(z0,), bounds=(z_lo[free], z_hi[free]), method="trf",
+                residual, z0[free], jac=jacobian, args=(z0,), bounds=(lo[free], hi[free]), method="trf",
                 x_scale=1.0, ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=200 * (n_free + 1),
             )
             z = z0.copy()

@@ -93,7 +93,7 @@ def _place(radii, lx, ly, height, periodic_x, periodic_y, seed, max_tries):
     return pos, -1
 
 
-def random_cloud(radii, width, solid_fraction=0.3, periodic=(True, True), seed=0, max_tries=2000):
+def random_cloud(radii, width, solid_fraction=0.3, periodic=(True, True), seed=0, max_tries=100_000):
     """Centres of a loose, overlap-free random cloud of spheres standing on the floor z = 0.
 
     Parameters

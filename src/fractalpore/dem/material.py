@@ -99,7 +99,7 @@ class Material:
     >>> import fractalpore as fp
     >>> m = fp.dem.Material(restitution=0.3)
     >>> round(m.damping_ratio, 4)
-    0.4738
+    0.4972
     """
 
     density: float = 2650.0

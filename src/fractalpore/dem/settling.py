@@ -1,16 +1,19 @@
 """Settling: run a simulation until its packing is static, and return the Packing.
 
-The static criterion (checked every ``check_every`` steps; both must hold at two checks in a
-row):
+The static criterion (checked every ``check_every`` steps; both must hold at three checks in
+a row):
 
 * kinetic number K = E_kin / sum(m_i |g| d_i) < ``tol``: the kinetic energy (translation and
   rotation) over the energy that lifts every grain by its own diameter.  K = 1e-4 means a
   typical grain moves at about 1 % of sqrt(g d);
 * unbalanced-force ratio R = mean |resultant force on a grain| / mean contact force
-  < ``force_tol`` (YADE's ``unbalancedForce``; 0.01 is YADE's usual stability threshold).
+  < ``force_tol`` (YADE's ``unbalancedForce``; 1e-3 is YADE's strict threshold).
 
 The first alone passes for a bed that creeps slowly; the second alone passes for an instant
-of a bouncing bed at rest at a turning point.  Both are written into ``Packing.meta``.
+of a bouncing bed at rest at a turning point.  Why R < 1e-3 and not YADE's usual 1e-2: a bed
+deposited with local damping goes through small avalanches after it first looks still; with
+R < 1e-2 (and K < 1e-4) a 150-grain bed stopped 0.003 above its final porosity, with R < 1e-3
+within 1e-5 of it (tests/test_dem_settle.py).  Both values are written into ``Packing.meta``.
 """
 
 from __future__ import annotations
@@ -36,7 +39,7 @@ def _kinetic_number(sim: Simulation) -> float:
 
 
 def settle(sim: Simulation, tol: float = 1e-4, max_steps: int | None = None, progress: bool = True, *,
-           force_tol: float = 1e-2, check_every: int | None = None, meta: dict | None = None) -> Packing:
+           force_tol: float = 1e-3, check_every: int | None = None, meta: dict | None = None) -> Packing:
     """Step ``sim`` until the packing is static (see the module notes), then return it.
 
     Parameters
@@ -109,11 +112,11 @@ def settle(sim: Simulation, tol: float = 1e-4, max_steps: int | None = None, pro
             ratio = sim.unbalanced_force_ratio()
             bar.set_postfix(K=f"{kinetic:.2e}", R=f"{ratio:.2e}", refresh=False)
             passes = passes + 1 if (kinetic < tol and ratio < force_tol) else 0
-            if passes >= 2:
+            if passes >= 3:
                 break
     finally:
         bar.close()
-    if passes < 2:
+    if passes < 3:
         raise NotSettledError(
             f"not static after {max_steps} steps ({sim.time:.4g} s simulated): kinetic number K = {kinetic:.3g} "
             f"(tol {tol:g}), unbalanced-force ratio R = {ratio:.3g} (force_tol {force_tol:g}); raise `max_steps`, "

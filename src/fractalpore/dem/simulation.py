@@ -40,7 +40,7 @@ ENERGY_CHECK_STEPS = 500
 DEFAULT_SKIN = 0.25
 #: Below this many grains a step runs on one thread: starting a parallel loop costs 10-300 us
 #: (more on a loaded machine), more than the whole step of a small system.
-PARALLEL_MIN_GRAINS = 2000
+PARALLEL_MIN_GRAINS = 10000
 #: stiffness=None sets k_n so that the load p d_max^2 compresses a contact by this fraction of d_min.
 STIFFNESS_OVERLAP = 0.005
 
@@ -141,14 +141,16 @@ class Simulation:
         Initial velocities, m/s.  A float v gives every grain a random direction and speed v
         (drawn from ``seed``); None starts at rest.
     dt : float or None
-        Time step, s.  None: ``DEFAULT_SAFETY`` t_c with t_c = pi sqrt(m_eff/k_n) of the two
-        lightest grains; above ``STABLE_FRACTION`` t_c (0.26 t_c) it is refused.
+        Time step, s.  None: ``safety`` t_c with t_c = pi sqrt(m_eff/k_n) of the two lightest
+        grains; above ``STABLE_FRACTION`` t_c (0.26 t_c) it is refused.
     seed : int or numpy Generator
         Seed of the random initial velocities.
     skin : float or None
         Verlet skin, m (default a quarter of the smallest diameter).
     lid : bool
         Add a wall at z = L_z.
+    safety : float
+        dt / t_c used when ``dt`` is None (default ``DEFAULT_SAFETY`` = 0.1).
     threads : int or None
         Numba threads for stepping; None: all of them from ``PARALLEL_MIN_GRAINS`` grains up,
         one below.
@@ -167,7 +169,7 @@ class Simulation:
 
     def __init__(
         self, radii, positions, box, periodic=(True, True, False), material=None, gravity=(0.0, 0.0, -9.81),
-        velocities=None, dt=None, seed=0, skin=None, lid=False, threads=None,
+        velocities=None, dt=None, seed=0, skin=None, lid=False, safety=DEFAULT_SAFETY, threads=None,
     ):
         radii = as_finite_array("radii", radii).reshape(-1)
         n = radii.shape[0]
@@ -228,7 +230,7 @@ class Simulation:
         self._rotation = material.friction > 0.0
         self.contact_time = contact_time(radii, material.density, self.stiffness)
         if dt is None:
-            dt = DEFAULT_SAFETY * self.contact_time
+            dt = check_real("safety", safety, 0.0, low_inclusive=False) * self.contact_time
         dt = check_real("dt", dt, 0.0, low_inclusive=False)
         limit = STABLE_FRACTION * self.contact_time
         if dt > limit:

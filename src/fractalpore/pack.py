@@ -1,0 +1,110 @@
+"""fp.pack: sample a fractal gradation, insert the grains, settle them under gravity, in one call.
+
+The deposition protocol is what decides the porosity of a gravity packing (Silbert 2010), so it
+is named and written into ``Packing.meta``.  Two protocols are offered:
+
+* ``"pfc"`` (default): PFC3D's local non-viscous damping (alpha = 0.7, PFC3D's default) on top
+  of the viscous contact damping (e = 0.5).  Grains arrive quasi-statically and friction can
+  hold them in the loose arrangement they land in, which is how the study's PFC3D beds reach
+  Eq. 31's porosities (docs/dem.md gives the measured phi1(mu) against Eq. 31).
+* ``"liggghts"``: viscous damping only (e = 0.5), the protocol of a LIGGGHTS ``hooke`` run;
+  grains arrive fast and compact the bed.  It is the protocol of the LIGGGHTS side-by-side
+  comparison (benchmarks/bench_dem.py).
+
+Both insert the grains as a random cloud at a solid fraction of 0.3 (about twice the bed
+height, see :func:`fractalpore.dem.random_cloud`) over a floor, periodic in x and y.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._validation import as_rng, check_choice, check_int, check_real
+from .dem.insertion import random_cloud
+from .dem.material import Material
+from .dem.settling import settle
+from .dem.simulation import Simulation
+from .grains import FractalGradation
+from .packing import Packing
+
+__all__ = ["pack", "PROTOCOLS"]
+
+#: Named deposition protocols: restitution, local damping, cloud solid fraction.
+PROTOCOLS = {
+    "pfc": {"restitution": 0.5, "local_damping": 0.7, "insertion_fraction": 0.3},
+    "liggghts": {"restitution": 0.5, "local_damping": 0.0, "insertion_fraction": 0.3},
+}
+
+
+def pack(g: FractalGradation, n: int = 20000, friction: float = 0.5, seed=0, *, protocol: str = "pfc",
+         width: float | None = None, density: float = 2650.0, tol: float = 1e-4, force_tol: float = 1e-3,
+         dt_safety: float | None = None, progress: bool = True) -> Packing:
+    """Sample ``n`` grains of ``g``, drop them as a loose cloud on a floor and settle them.
+
+    Parameters
+    ----------
+    g : FractalGradation
+        The grain-size law (diameters in metres for the DEM's SI units).
+    n : int
+        Number of grains (>= 2).
+    friction : float
+        Coulomb friction coefficient mu between grains and with the floor (the study's
+        compactness knob, Eq. 31).
+    seed : int or numpy Generator
+        Seed of the diameters and the insertion positions.
+    protocol : {"pfc", "liggghts"}
+        Deposition protocol (module notes); its parameters go into ``meta["protocol"]``.
+    width : float or None
+        Box edge in x and y (periodic), m.  None: the edge of a cube with the settled bed's
+        volume at a solid fraction of 0.6, so the bed is about as high as it is wide; at least
+        2.5 d_max.
+    density : float
+        Grain density, kg/m^3.
+    tol, force_tol : float
+        Static criterion of :func:`fractalpore.dem.settle`.
+    dt_safety : float or None
+        Time step as a fraction of the shortest contact duration (None: the DEM default).
+    progress : bool
+        Show a tqdm bar while settling.
+
+    Returns
+    -------
+    Packing
+        Periodic in x and y, floor at z = 0; ``meta`` holds the gradation, n, seed, protocol
+        and the settling record.
+
+    Examples
+    --------
+    >>> import fractalpore as fp
+    >>> g = fp.FractalGradation(2.5, 1e-3, 2e-3)
+    >>> p = fp.pack(g, n=200, friction=0.5, seed=1, progress=False)
+    >>> p.n, p.meta["protocol"]["name"]
+    (200, 'pfc')
+    """
+    if not isinstance(g, FractalGradation):
+        raise TypeError(f"`g` must be a fractalpore.FractalGradation, got {type(g).__name__}")
+    n = check_int("n", n, 2)
+    friction = check_real("friction", friction, 0.0)
+    check_choice("protocol", protocol, tuple(PROTOCOLS))
+    params = PROTOCOLS[protocol]
+    rng = as_rng(seed)
+    diameters = g.sample(n, seed=rng)
+    radii = 0.5 * diameters
+    solid = float(np.pi / 6.0 * (diameters**3).sum())
+    if width is None:
+        width = max((solid / 0.6) ** (1.0 / 3.0), 2.5 * g.d_max)
+    width = check_real("width", width, 0.0, low_inclusive=False)
+    positions, height = random_cloud(radii, width, solid_fraction=params["insertion_fraction"], seed=rng)
+    material = Material(
+        density=density, restitution=params["restitution"], friction=friction, local_damping=params["local_damping"]
+    )
+    safety = {} if dt_safety is None else {"safety": dt_safety}
+    sim = Simulation(radii, positions, box=(width, width, height), periodic=(True, True, False), material=material,
+                     gravity=(0.0, 0.0, -9.81), **safety)
+    meta = {
+        "gradation": g.to_dict(),
+        "n": n,
+        "seed": seed if isinstance(seed, int) else None,
+        "protocol": {"name": protocol, **params, "gravity": [0.0, 0.0, -9.81], "density": density},
+    }
+    return settle(sim, tol=tol, force_tol=force_tol, progress=progress, meta=meta)

@@ -1,0 +1,69 @@
+"""The multilevel-grid Verlet list against the O(N^2) oracle, and the history remap."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_array_equal
+
+from fractalpore.dem.neighbors import brute_force_pairs, build_neighbor_list, grid_levels, remap_history
+
+
+def scene(seed, n, ratio, periodic):
+    rng = np.random.default_rng(seed)
+    radii = 0.5 * np.exp(rng.uniform(0.0, np.log(ratio), n))
+    box = np.array([12.0 * ratio, 10.0 * ratio, 9.0 * ratio])
+    x = rng.uniform(0.0, 1.0, (n, 3)) * box
+    return x, radii, box, np.array(periodic)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 10_000),
+    n=st.integers(2, 300),
+    ratio=st.sampled_from([1.0, 2.0, 5.0, 20.0]),
+    periodic=st.tuples(st.booleans(), st.booleans(), st.booleans()),
+    skin=st.sampled_from([0.05, 0.3, 1.5]),
+)
+def test_grid_finds_exactly_the_brute_force_pairs_for_any_size_ratio_and_boundaries(seed, n, ratio, periodic, skin):
+    x, radii, box, periodic = scene(seed, n, ratio, periodic)
+    nl = build_neighbor_list(x, radii, box, periodic, skin)
+    found = np.stack([nl.pair_i, nl.pair_j], axis=1)
+    expected = brute_force_pairs(x, radii, box, periodic, skin)
+    assert_array_equal(found, expected)  # same pairs, same (i, then j) order, no duplicates
+
+
+def test_csr_indices_are_consistent():
+    x, radii, box, periodic = scene(1, 400, 8.0, (True, True, False))
+    nl = build_neighbor_list(x, radii, box, periodic, 0.3)
+    for i in (0, 17, 399):
+        own = np.arange(nl.owner_start[i], nl.owner_start[i + 1])
+        assert np.all(nl.pair_i[own] == i)
+        incoming = nl.in_pairs[nl.in_start[i]:nl.in_start[i + 1]]
+        assert np.all(nl.pair_j[incoming] == i)
+    assert nl.in_start[-1] == nl.n_pairs == nl.owner_start[-1]
+
+
+def test_levels_grow_with_log_of_size_ratio():
+    radii = np.array([0.5, 1.0, 2.0, 10.0])
+    level, sizes = grid_levels(radii, 0.1)
+    assert level.tolist() == [0, 1, 2, 5]
+    assert np.all(2 * radii + 0.1 <= sizes[level] * (1 + 1e-12))
+
+
+def test_history_follows_its_pair_across_a_rebuild_and_is_dropped_for_new_pairs():
+    x, radii, box, periodic = scene(2, 200, 3.0, (True, True, True))
+    old = build_neighbor_list(x, radii, box, periodic, 0.4)
+    hist = np.stack([old.pair_i, old.pair_j, np.arange(old.n_pairs)], axis=1).astype(float) + 1.0
+    rng = np.random.default_rng(0)
+    x2 = np.mod(x + rng.normal(0, 0.1, x.shape), box)
+    new = build_neighbor_list(x2, radii, box, periodic, 0.4)
+    moved = remap_history(old, hist, new)
+    old_keys = {(a, b): k for k, (a, b) in enumerate(zip(old.pair_i, old.pair_j))}
+    kept = 0
+    for k, (a, b) in enumerate(zip(new.pair_i, new.pair_j)):
+        if (a, b) in old_keys:
+            assert_array_equal(moved[k], hist[old_keys[(a, b)]])
+            kept += 1
+        else:
+            assert_array_equal(moved[k], 0.0)
+    assert 0 < kept < new.n_pairs

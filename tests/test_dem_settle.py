@@ -1,0 +1,73 @@
+"""Settling, insertion and fp.pack: static end state, recorded protocol, reproducibility."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import fractalpore as fp
+from fractalpore import dem
+
+
+def small_bed(n=150, friction=0.5, local_damping=0.7, seed=0):
+    r = np.full(n, 0.5e-3)
+    x, h = dem.random_cloud(r, 6e-3, solid_fraction=0.25, seed=seed)
+    mat = dem.Material(friction=friction, local_damping=local_damping)
+    return dem.Simulation(r, x, box=(6e-3, 6e-3, h), material=mat)
+
+
+def test_random_cloud_has_no_overlaps_and_fits_its_column():
+    rng = np.random.default_rng(4)
+    r = 0.5e-3 * np.exp(rng.uniform(0, np.log(8), 300))
+    x, h = dem.random_cloud(r, 2e-2, solid_fraction=0.3, seed=4)
+    d = x[:, None] - x[None]
+    d[..., :2] -= 2e-2 * np.round(d[..., :2] / 2e-2)
+    dist = np.linalg.norm(d, axis=-1) + np.eye(r.size)
+    assert np.all(dist >= (r[:, None] + r[None]) * (1 - 1e-12) + np.eye(r.size) * 0)
+    assert np.all(x[:, 2] - r >= 0) and np.all(x[:, 2] + r <= h)
+    assert_allclose(4 / 3 * np.pi * (r**3).sum() / (4e-4 * h), 0.3, rtol=1e-12)
+
+
+def test_random_cloud_too_dense_says_which_knob():
+    with pytest.raises(ValueError, match="solid_fraction"):
+        dem.random_cloud(np.full(200, 0.5), 5.0, solid_fraction=0.45, max_tries=50)
+
+
+def test_settled_bed_is_static_by_both_criteria_and_records_them():
+    sim = small_bed()
+    p = dem.settle(sim, progress=False)
+    assert p.meta["kinetic_number"] < 1e-4
+    assert p.meta["unbalanced_force_ratio"] < 1e-3
+    assert sim.max_overlap() < 0.05
+    # static: running on to a state a thousand times stiller does not change the porosity
+    region = p.interior(1e-3)
+    dem.settle(sim, tol=1e-10, force_tol=1e-6, progress=False)
+    later = fp.Packing(sim.positions, sim.radii, sim.box, sim.periodic)
+    assert abs(later.porosity(region) - p.porosity(region)) < 0.002
+    assert p.meta["material"]["local_damping"] == 0.7
+
+
+def test_settle_raises_when_out_of_steps_with_the_criterion_values():
+    with pytest.raises(dem.NotSettledError, match="kinetic number K"):
+        dem.settle(small_bed(), max_steps=100, progress=False)
+
+
+def test_settle_refuses_zero_gravity():
+    sim = dem.Simulation([1e-3], [[5e-3, 5e-3, 5e-3]], box=(1e-2,) * 3, material=dem.Material(stiffness=1e3), gravity=(0, 0, 0))
+    with pytest.raises(ValueError, match="gravity"):
+        dem.settle(sim, progress=False)
+
+
+def test_pack_is_reproducible_for_a_seed_and_records_the_protocol():
+    g = fp.FractalGradation(2.5, 1e-3, 2e-3)
+    a = fp.pack(g, n=120, friction=0.3, seed=7, progress=False)
+    b = fp.pack(g, n=120, friction=0.3, seed=7, progress=False)
+    assert np.array_equal(a.centers, b.centers)
+    assert a.meta["protocol"]["name"] == "pfc" and a.meta["protocol"]["local_damping"] == 0.7
+    assert a.meta["gradation"]["D"] == 2.5 and a.meta["n"] == 120
+    assert a.periodic == (True, True, False)
+
+
+def test_pack_rejects_unknown_protocol():
+    g = fp.FractalGradation(2.5, 1e-3, 2e-3)
+    with pytest.raises(ValueError, match="protocol"):
+        fp.pack(g, n=10, protocol="yade", progress=False)

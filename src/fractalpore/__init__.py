@@ -18,6 +18,8 @@ from ._fitting import FitError
 from .grains import FractalGradation, Groups
 from .packing import Packing
 from .voxel import voxelize
+from . import dem
+from .pack import pack
 
 __all__ = [
     "__version__",
@@ -32,4 +34,6 @@ __all__ = [
     "swcc",
     "fractals",
     "fit",
+    "dem",
+    "pack",
 ]

@@ -19,7 +19,8 @@ def swcc_plot(psi, theta, fits=(), ax=None, title: str | None = None, unit: str 
     """Measured theta(psi) points and fitted curves on a log suction axis (Figure 26).
 
     A log axis has no place for psi = 0, so points at zero suction are drawn one decade below
-    the smallest positive suction, at a tick labelled "0".
+    the smallest positive suction, at a tick labelled "0", with each fitted curve's value at
+    psi = 0 as a dash there (the curves themselves start half a decade to the right).
 
     Parameters
     ----------
@@ -46,9 +47,13 @@ def swcc_plot(psi, theta, fits=(), ax=None, title: str | None = None, unit: str 
     zero_at = 10.0 ** (np.floor(np.log10(positive.min())) - 1.0)
     shown = np.where(psi > 0, psi, zero_at)
     ax.semilogx(shown, theta, "o", color="k", mfc="none", label="measured")
-    curve = np.geomspace(zero_at, positive.max() * 3.0, 300)
+    # the curve is drawn from half a decade right of the "0" position, and its value at
+    # psi = 0 (theta_s) as a dash at that position, so that no suction is shown as another
+    curve = np.geomspace(zero_at * 10**0.5, positive.max() * 3.0, 300)
     for f in fits:
-        ax.semilogx(curve, f.predict(curve), "-", label=f"{_MODEL_LABELS.get(f.model, f.model)}, $R^2$ = {f.r2:.4f}")
+        line = ax.semilogx(curve, f.predict(curve), "-", label=f"{_MODEL_LABELS.get(f.model, f.model)}, $R^2$ = {f.r2:.4f}")[0]
+        if np.any(psi == 0):
+            ax.plot([zero_at], f.predict([0.0]), "_", ms=14, mew=2, color=line.get_color())
     if np.any(psi == 0):
         ticks = [t for t in ax.get_xticks() if t > zero_at * 1.5]
         ax.set_xticks([zero_at] + ticks)

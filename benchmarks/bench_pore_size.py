@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -113,7 +114,13 @@ def main(argv=None):
 
     # ours: the EDT alone, then the whole exact map
     t_edt, _ = median_time(lambda: edt.edtsq(im, black_border=False, parallel=threads), args.repeats)
+    load_before = os.getloadavg()[0]
     t_exact, _ = median_time(lambda: fp.metrics.pore_size_map(im), args.repeats)
+    # CPU seconds of all threads: on a shared machine the wall time also counts the waits for a
+    # core, so cpu / threads is what the map costs on idle cores
+    c0 = time.process_time()
+    fp.metrics.pore_size_map(im)
+    cpu_exact = time.process_time() - c0
     exact = fp.metrics.pore_size_map(im)
     print(f"exact map {t_exact:.2f} s (EDT {t_edt:.2f} s)", flush=True)
     with tempfile.TemporaryDirectory() as tmp:
@@ -179,7 +186,9 @@ def main(argv=None):
     md = (
         f"## Pore size map of a {n}^3 sphere packing image (porosity {phi:.3f})\n\n"
         f"Exact map: {t_exact:.2f} s median of {args.repeats} (after compilation), of which the EDT "
-        f"(`edt` package, {threads} threads) {t_edt:.2f} s; peak memory beyond the image "
+        f"(`edt` package, {threads} threads) {t_edt:.2f} s; {cpu_exact:.1f} CPU seconds over all threads, "
+        f"i.e. {cpu_exact / threads:.1f} s on {threads} idle cores (the machine was shared: load average "
+        f"{load_before:.1f} before, {os.getloadavg()[0]:.1f} after). Peak memory beyond the image "
         f"{memory['peak_beyond_image_gib']:.2f} GiB (the float32 map itself is {memory['map_gib']:.2f} GiB). "
         f"Against the plain painting of every pore voxel's ball: {oracle_differing} voxels differ.\n\n"
         "Errors are against our exact map: max |dF| is the largest gap between the cumulative pore "
@@ -188,7 +197,8 @@ def main(argv=None):
         f"Peers: porespy {versions['porespy']}, localthickness {versions['localthickness']}, edt {versions['edt']}.\n"
     )
     write_results("pore_size", {"size": n, "porosity": phi, "threads": threads, "edt_seconds": t_edt,
-                                "exact_seconds": t_exact, "memory": memory, "oracle_voxels_differing": oracle_differing,
+                                "exact_seconds": t_exact, "exact_cpu_seconds": cpu_exact,
+                                "load_average": [load_before, os.getloadavg()[0]], "memory": memory, "oracle_voxels_differing": oracle_differing,
                                 "rows": rows, "versions": versions}, md)
     print(md)
 

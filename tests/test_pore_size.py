@@ -230,6 +230,15 @@ def test_porosimetry_gives_an_ink_bottle_its_throat_radius():
     assert_allclose(psd.cumulative[0], hidden.sum() / im.sum())
 
 
+def test_porosimetry_through_a_sealed_inlet_reaches_nothing():
+    im = random_spheres((16, 16, 16), 6, 2, 4, 13)
+    im[:, :, 0] = False
+    assert_array_equal(pore_size_map(im, method="porosimetry", direction="z+"), 0.0)
+    psd = pore_size_distribution(im, method="porosimetry")
+    assert_allclose(psd.radii, [0.0])
+    assert_allclose(psd.cumulative, [1.0])
+
+
 def test_porosimetry_from_the_far_face_is_the_mirror_image():
     im = random_spheres((20, 18, 22), 12, 2, 5, 10)
     a = pore_size_map(im, method="porosimetry", direction="z-")

@@ -5,14 +5,18 @@ integer t and the painted value v come from c's squared "centre radius" k (the s
 the exact map, the squared intrusion radius for porosimetry) through two lookup tables
 ``T[k]`` and ``V[k]``, both non-decreasing in k.  The map is max{V[k(c)] : x in B(c, T[k(c)])}.
 
-Painting every voxel's ball costs the sum of the ball volumes (about 1e10 writes at 512^3).
-Most balls are inside a bigger neighbour's ball and can be dropped without changing any
-voxel: if B(c, t) is a subset of B(c + u, t') then t' > t (a finite set contains no other
-translate of itself), so the neighbour also paints a value >= V.  Containment of lattice balls
-is decided exactly by a table (as in Remy & Thiel's discrete medial axis):
-``M[u][t] = max{|x + u|^2 : |x|^2 <= t}``, and B(c, t) lies in B(c + u, t') iff t' >= M[u][t].
-Testing the 26 neighbours keeps only the distance ridge: about 3% of the pore voxels of a
-sphere packing, which turns 1e10 writes into 6e8 (27 s of plain painting into under 2 s).
+Painting every voxel's ball costs the sum of the ball volumes.  Two exact reductions make it
+cheap, each measured on a 256^3 sphere packing image:
+
+- *Ridge.*  If B(c, t) is a subset of B(c + u, t'), then t' > t (a finite set contains no
+  other translate of itself), the neighbour paints a value >= V, and c can be dropped.
+  Containment of lattice balls is decided exactly by a table (as in Remy & Thiel's discrete
+  medial axis): ``M[u][t] = max{|x + u|^2 : |x|^2 <= t}``; B(c, t) lies in B(c + u, t') iff
+  t' >= M[u][t].  The 26 neighbours keep 27% of the pore voxels (the discrete medial
+  surfaces); offsets up to 3 voxels away drop no more.
+- *Shields* (see :func:`_mark_centres`): each kept centre paints only the part of its ball
+  outside one higher-ranked neighbour's ball, which cuts the writes from 2.1e9 to 7.4e7 and the
+  painting time by half (the rest is spent finding the rows to write).
 """
 
 from __future__ import annotations

@@ -9,9 +9,13 @@
 3. The peer: unsatfit (Seki 2022, installed here only) fits van Genuchten and Brooks-Corey to
    the same 684 curves in the same process; its R^2 and time beside ours.
 4. The fractal gradation fit (`fit_gradation`) on every UNSODA particle-size distribution.
+5. Beyond the study, a prediction from the gradation alone for a handful of sands
+   (:func:`prediction_codes`): fit D to the particle-size distribution, pack the coarse end
+   of that law with ``fp.pack``, voxelize, take the pore size distribution, apply
+   Young-Laplace, and compare theta(psi) = porosity * Se(psi) with the measured curve.
 
 Run from the repository root:  flock /tmp/fractalpore-bench.lock python -m benchmarks.bench_swcc
-(``--quick``: 60 curves, one repeat, no peer, nothing written.)  The figures go to docs/img/.
+(``--quick``: 60 curves, one repeat, no peer, no prediction, nothing written.)  The figures go to docs/img/.
 """
 
 from __future__ import annotations
@@ -24,7 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
+import fractalpore as fp
 from fractalpore import FitError, swcc
+from fractalpore._fitting import r_squared
 
 from ._common import ensure_peer, median_time, table, write_results
 
@@ -116,6 +122,91 @@ def unsatfit_all(unsatfit, samples: list) -> dict:
     return out
 
 
+# The prediction packs a window of the fitted law: d_max/d_min = 8 keeps d_min at 8 voxels
+# with a bed about 4 d_max wide in ~256 voxels (docs/notes: dmax/dmin <= 13 at 512^3).  The
+# DEM packs at d_max = 8 mm and the image is rescaled to the soil's d_max: the quasi-static
+# deposition of rigid frictional grains has no length scale of its own.
+PREDICTION_SIZE_RATIO = 8.0
+PREDICTION_VOXELS_PER_DMIN = 8
+PREDICTION_GRAINS = 1500
+PACKED_DMAX = 8e-3
+
+
+def prediction_codes(samples: dict, count: int = 4) -> list[int]:
+    """The sands with >= 10 drying points up to >= 1e4 cm whose grading the fractal law fits best.
+
+    The method assumes a fractal grading, so the samples are those where the assumption holds
+    best (highest R^2 of `fit_gradation`), not those whose SWCC it predicts best.
+    """
+    candidates = []
+    for s in samples.values():
+        if s.texture == "sand" and s.n_points >= 10 and s.psi_cm[-1] >= 1e4 and np.sum(s.particle_size_um > 0) >= 3:
+            candidates.append((swcc.fit_gradation(s.particle_size_um, s.fraction_finer).r2, s.code))
+    return [code for _, code in sorted(candidates, reverse=True)[:count]]
+
+
+def predict_swcc(s, seed: int = 0) -> dict:
+    """Predict theta(psi) of an UNSODA sample from its particle-size distribution alone."""
+    grading = swcc.fit_gradation(s.particle_size_um, s.fraction_finer)
+    window_min = grading.d_max / PREDICTION_SIZE_RATIO
+    mass_kept = 1.0 - float(grading.gradation.volume_finer(window_min))
+    packed = fp.FractalGradation(grading.D, PACKED_DMAX / PREDICTION_SIZE_RATIO, PACKED_DMAX)
+    t0 = time.perf_counter()
+    packing = fp.pack(packed, n=PREDICTION_GRAINS, friction=0.5, seed=seed, progress=False)
+    pack_s = time.perf_counter() - t0
+    voxel = packed.d_min / PREDICTION_VOXELS_PER_DMIN
+    region = packing.interior(PACKED_DMAX / 2)
+    shape = tuple(int((hi - lo) / voxel) for lo, hi in region)
+    region = [(lo, lo + n * voxel) for (lo, _), n in zip(region, shape)]
+    im = fp.voxelize(packing, shape, region=region)
+    porosity = packing.porosity(region)
+    psd = fp.metrics.pore_size_distribution(im)
+    scale = grading.d_max * 1e-6 / PACKED_DMAX  # packed metres -> the soil's metres (d in um)
+    curve = swcc.from_pore_sizes(psd, voxel_size=voxel * scale)
+    psi = np.asarray(s.psi_cm)
+    predicted = porosity * curve.saturation_at(psi / swcc.CM_WATER_PER_PA)
+    measured_fit = swcc.fit(psi, s.theta, "weibull", bounds=porosity_bounds(s))
+    predicted_fit = swcc.fit(curve.psi_cm, porosity * curve.saturation, "weibull",
+                             bounds={"theta_r": (0.0, 0.0), "theta_s": (porosity, porosity)})
+    theta_r, theta_s = measured_fit.params["theta_r"], measured_fit.params["theta_s"]
+    se_measured = (np.asarray(s.theta) - theta_r) / (theta_s - theta_r)
+    se_predicted = curve.saturation_at(psi / swcc.CM_WATER_PER_PA)
+    return {
+        "code": s.code, "D": grading.D, "d_min_um": grading.d_min, "d_max_um": grading.d_max,
+        "gradation_r2": grading.r2, "mass_in_window": mass_kept, "image_shape": list(shape),
+        "pack_s": pack_s, "porosity_packed": porosity, "porosity_measured": s.porosity,
+        "theta_s_measured": theta_s,
+        "rmse_theta": float(np.sqrt(np.mean((predicted - s.theta) ** 2))),
+        "r2_theta": r_squared(s.theta, predicted),
+        "rmse_se": float(np.sqrt(np.mean((se_predicted - se_measured) ** 2))),
+        "a_cm_predicted": predicted_fit.params["a"], "lam_predicted": predicted_fit.params["lam"],
+        "a_cm_measured": measured_fit.params["a"], "lam_measured": measured_fit.params["lam"],
+        "psi_cm": psi.tolist(), "theta_measured": list(map(float, s.theta)), "theta_predicted": predicted.tolist(),
+        "curve_psi_cm": curve.psi_cm.tolist(), "curve_theta": (porosity * curve.saturation).tolist(),
+    }
+
+
+def plot_prediction(predictions, path: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(predictions), figsize=(4 * len(predictions), 3.8), constrained_layout=True, squeeze=False)
+    for ax, p in zip(axes[0], predictions):
+        psi = np.asarray(p["psi_cm"])
+        shown = np.where(psi > 0, psi, np.nan)
+        ax.semilogx(shown, p["theta_measured"], "o", color="k", mfc="none", label="measured (drying)")
+        ax.semilogx(p["curve_psi_cm"], p["curve_theta"], "-", drawstyle="steps-post",
+                    label=f"predicted from the grading\n(D = {p['D']:.2f}, RMSE {p['rmse_theta']:.3f})")
+        ax.set_title(f"UNSODA {p['code']} (sand)")
+        ax.set_xlabel(r"suction $\psi$ (cm)")
+        ax.set_ylabel(r"$\theta$ (cm$^3$/cm$^3$)")
+        ax.legend(fontsize="small")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def figure26(samples: dict) -> tuple[list, dict]:
     rows, fits = [], {}
     for code in figure26_codes(samples):
@@ -166,12 +257,13 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-peers", action="store_true", help="skip unsatfit")
-    parser.add_argument("--quick", action="store_true", help="60 curves, 1 repeat, no peer, write nothing")
+    parser.add_argument("--no-prediction", action="store_true", help="skip the DEM prediction from gradation")
+    parser.add_argument("--quick", action="store_true", help="60 curves, 1 repeat, no peer, no prediction, write nothing")
     args = parser.parse_args(argv)
     samples = swcc.unsoda()
     curves = list(swcc.unsoda(min_points=6).values())
     if args.quick:
-        curves, args.repeats, args.no_peers = curves[:60], 1, True
+        curves, args.repeats, args.no_peers, args.no_prediction = curves[:60], 1, True, True
 
     fig26_rows, fig26_fits = figure26(samples)
     results = fit_all(curves)  # also the compile-free warm-up of the timing below
@@ -260,6 +352,27 @@ def main(argv=None):
            f"median R^2 {np.median(grad_r2):.4f}, 25th percentile {np.percentile(grad_r2, 25):.4f}; "
            f"fitted D median {np.median(grad_D):.3f} (5-95 %: {np.percentile(grad_D, 5):.3f} - {np.percentile(grad_D, 95):.3f}); "
            f"{int(np.sum(grad_D > 2.99))} at the D < 3 bound.\n"]
+    predictions = []
+    if not args.no_prediction:
+        for code in prediction_codes(samples):
+            predictions.append(predict_swcc(samples[code]))
+            print({k: v for k, v in predictions[-1].items() if not isinstance(v, list)}, flush=True)
+        rows_p = [[p["code"], round(p["D"], 3), f"{p['d_min_um']:.3g} - {p['d_max_um']:.4g}", round(p["gradation_r2"], 4),
+                   f"{100 * p['mass_in_window']:.0f} %", "x".join(map(str, p["image_shape"])), round(p["pack_s"]),
+                   round(p["porosity_packed"], 3), p["porosity_measured"], round(p["theta_s_measured"], 3),
+                   round(p["rmse_theta"], 4), round(p["r2_theta"], 3), round(p["rmse_se"], 3),
+                   f"{p['a_cm_predicted']:.3g} / {p['a_cm_measured']:.3g}", f"{p['lam_predicted']:.3g} / {p['lam_measured']:.3g}"]
+                  for p in predictions]
+        md += [f"\n## Prediction from the grading alone ({len(predictions)} sands)\n",
+               f"fit_gradation -> FractalGradation(D, d_max/{PREDICTION_SIZE_RATIO:g}, d_max) (the coarse window of the law) "
+               f"-> fp.pack (n = {PREDICTION_GRAINS}, friction 0.5, pfc protocol, seed 0) -> voxelize "
+               f"({PREDICTION_VOXELS_PER_DMIN} voxels per window d_min, interior d_max/2 from floor and surface) -> "
+               "pore_size_distribution (exact) -> from_pore_sizes (water, contact angle 0); theta = packed porosity x Se, "
+               "theta_r = 0. Errors at the measured suctions; Se error against the measured curve normalised by its "
+               "Eq. 49 theta_r and theta_s.\n",
+               table(["code", "D", "d (um)", "R^2 grading", "mass packed", "image", "pack (s)", "porosity packed",
+                      "porosity measured", "theta_s measured", "RMSE theta", "R^2 theta", "RMSE Se",
+                      "a (cm) pred / meas", "lambda pred / meas"], rows_p)]
     markdown = "\n".join(md)
     print(markdown)
     if args.quick:
@@ -267,6 +380,8 @@ def main(argv=None):
     IMG.mkdir(parents=True, exist_ok=True)
     plot_figure26(samples, fig26_fits, IMG / "swcc_figure26.png")
     plot_comparison(results, IMG / "swcc_models_unsoda.png")
+    if predictions:
+        plot_prediction(predictions, IMG / "swcc_prediction.png")
     data = {
         "figure26": {"codes": figure26_codes(samples), "rows": fig26_rows},
         "curves": len(curves),
@@ -278,6 +393,7 @@ def main(argv=None):
                 "ours_better": p["ours_better"], "ours_worse": p["ours_worse"]} for m, p in peer.items()},
         "gradation": {"samples": int(grad_r2.size), "median_r2": float(np.median(grad_r2)),
                       "median_D": float(np.median(grad_D))},
+        "prediction": predictions,
     }
     write_results("swcc", data, markdown)
 

@@ -7,11 +7,12 @@ Every model is theta = theta_r + (theta_s - theta_r) Se(psi; shape), linear in
    best bounded (theta_r, theta_s) of each grid point is solved in closed form, all grid
    points at once (variable projection); this finds the basin of the global minimum without
    any user-supplied starting values;
-2. ``scipy.optimize.least_squares`` (trust region reflective, bounds) on all parameters,
-   from the best grid point, then from the next best ones if a start fails to converge.
+2. ``scipy.optimize.least_squares`` (trust region reflective, bounds, analytic Jacobian) on
+   all free parameters, from the best grid point of each basin, best first (see ``starts``).
 
-The shape parameters are optimised as logarithms (and 1/psi_L for Assouline), so that
-suction scales spanning decades are equally well resolved.
+The shape parameters are optimised as logarithms (ln(n - 1) for van Genuchten's n, 1/psi_L
+for Assouline), so that suction scales spanning decades are equally well resolved.  All
+684 x 5 UNSODA fits take about 30 s on 2 cores (benchmarks/results/swcc.md).
 """
 
 from __future__ import annotations

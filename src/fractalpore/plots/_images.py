@@ -1,10 +1,10 @@
-"""Slices of pore images."""
+"""Figures of the report: pore image slices and the capillary SWCC implied by the pore sizes."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["image_slice"]
+__all__ = ["image_slice", "capillary_swcc_plot"]
 
 
 def image_slice(im, axis: int = 2, index: int | None = None, ax=None):
@@ -30,4 +30,23 @@ def image_slice(im, axis: int = 2, index: int | None = None, ax=None):
     ax.set_xlabel(f"{names[0]} (voxels)")
     ax.set_ylabel(f"{names[1]} (voxels)")
     ax.set_title(f"{'xyz'[axis]} = {index}")
+    return ax
+
+
+def capillary_swcc_plot(curve, ax=None):
+    """Effective saturation against suction (kPa, log axis) of a Young-Laplace drying curve.
+
+    Parameters
+    ----------
+    curve : fractalpore.swcc.CapillarySWCC
+    ax : matplotlib Axes, optional
+    """
+    import matplotlib.pyplot as plt
+
+    ax = ax or plt.gca()
+    ax.step(curve.psi_pa / 1e3, curve.saturation, where="post")
+    ax.set_xscale("log")
+    ax.set_xlabel("suction $\\psi$ (kPa)")
+    ax.set_ylabel("effective saturation $S_e$")
+    ax.set_ylim(0, 1.02)
     return ax

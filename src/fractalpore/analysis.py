@@ -1,0 +1,250 @@
+"""The whole chain on one material: pack, image, measure, fit.
+
+:func:`analyze_image` measures every metric of the study on one pore image;
+:func:`run_material` makes the image first (sample, pack, voxelize the interior).  Both are
+pure functions of their arguments and seed, so the study runner and the command line call
+them unchanged.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import metrics
+from ._validation import as_bool_image, check_int, check_real
+
+__all__ = ["ImageAnalysis", "MaterialRun", "analyze_image", "run_material", "default_box_sizes"]
+
+
+@dataclass(frozen=True)
+class ImageAnalysis:
+    """Every metric of one pore image.
+
+    Attributes
+    ----------
+    shape : tuple of int
+    voxel_size : float
+        Voxel edge length, m (1.0 when the image came without one: lengths in voxels).
+    porosity : float
+        Fraction of pore voxels.
+    box_counting, lacunarity, succolarity, pore_size_distribution, weibull
+        The results of :func:`fractalpore.metrics.box_counting` (all its default sizes),
+        ``lacunarity`` and ``succolarity`` (direction z+) at the box sizes of
+        :func:`default_box_sizes`, ``pore_size_distribution`` (radii in length units) and
+        :func:`fractalpore.fit.weibull` on it (eta in length units).
+    implied_swcc : fractalpore.swcc.CapillarySWCC or None
+        The drying curve the pore sizes imply by Young-Laplace (water, contact angle 0);
+        None when the voxel size is not known.
+    pore_size_map : ndarray of float32
+        Exact pore radius of every voxel, in voxels (0 in solid).
+    timings : dict
+        Wall time of each step, seconds.
+    """
+
+    shape: tuple
+    voxel_size: float
+    porosity: float
+    box_counting: object
+    lacunarity: object
+    succolarity: object
+    pore_size_distribution: object
+    weibull: object
+    implied_swcc: object
+    pore_size_map: np.ndarray = field(repr=False)
+    timings: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {
+            "shape": list(self.shape),
+            "voxel_size": self.voxel_size,
+            "porosity": self.porosity,
+            "box_counting": self.box_counting.to_dict(),
+            "lacunarity": self.lacunarity.to_dict(),
+            "succolarity": self.succolarity.to_dict(),
+            "pore_size_distribution": self.pore_size_distribution.to_dict(),
+            "weibull": self.weibull.to_dict(),
+            "weibull_eta_voxels": self.weibull.eta / self.voxel_size,
+            "implied_swcc": None if self.implied_swcc is None else self.implied_swcc.to_dict(),
+            "timings_s": dict(self.timings),
+        }
+
+
+def default_box_sizes(shape) -> np.ndarray:
+    """Powers of two from 2 up to a quarter of the smallest side (at least one size)."""
+    top = max(2, min(shape) // 4)
+    return 2 ** np.arange(1, int(np.log2(top)) + 1)
+
+
+def analyze_image(im, voxel_size: float | None = None, progress: bool = False) -> ImageAnalysis:
+    """Measure porosity, box counting, lacunarity, succolarity, pore sizes and their Weibull fit.
+
+    Parameters
+    ----------
+    im : ndarray of bool, shape (nx, ny, nz)
+        Pore image, True = pore.  Must hold both pore and solid.
+    voxel_size : float, optional
+        Voxel edge length in metres: pore radii are then also given in metres and the SWCC
+        implied by Young-Laplace is computed.  None (default): lengths stay in voxels and
+        there is no implied SWCC.
+    progress : bool
+        Show a progress bar over the steps.
+
+    Returns
+    -------
+    ImageAnalysis
+    """
+    from tqdm.auto import tqdm
+
+    from . import fit, swcc
+
+    im = as_bool_image(im)
+    physical = voxel_size is not None
+    voxel_size = check_real("voxel_size", voxel_size, 0.0, low_inclusive=False) if physical else 1.0
+    n_pore = int(np.count_nonzero(im))
+    if n_pore == 0 or n_pore == im.size:
+        kind = "all solid" if n_pore == 0 else "all pore"
+        raise ValueError(f"`im` is {kind}: the pore structure metrics need both pore and solid voxels")
+    sizes = default_box_sizes(im.shape)
+    timings = {}
+
+    def timed(name, fn):
+        bar.set_postfix_str(name)
+        t0 = time.perf_counter()
+        out = fn()
+        timings[name] = time.perf_counter() - t0
+        bar.update(1)
+        return out
+
+    with tqdm(total=6, desc="analysis", disable=not progress, leave=False) as bar:
+        bc = timed("box counting", lambda: metrics.box_counting(im))
+        lac = timed("lacunarity", lambda: metrics.lacunarity(im, sizes, progress=False))
+        suc = timed("succolarity", lambda: metrics.succolarity(im, sizes, direction="z+"))
+        size_map = timed("pore size map", lambda: metrics.pore_size_map(im))
+        psd = metrics.pore_size_distribution(size_map, voxel_size=voxel_size)
+        wb = timed("Weibull fit", lambda: fit.weibull(psd.radii, psd.cumulative))
+        implied = timed("implied SWCC", lambda: swcc.from_pore_sizes(psd, voxel_size)) if physical else None
+    return ImageAnalysis(
+        shape=tuple(im.shape),
+        voxel_size=voxel_size,
+        porosity=n_pore / im.size,
+        box_counting=bc,
+        lacunarity=lac,
+        succolarity=suc,
+        pore_size_distribution=psd,
+        weibull=wb,
+        implied_swcc=implied,
+        pore_size_map=size_map,
+        timings=timings,
+    )
+
+
+@dataclass(frozen=True)
+class MaterialRun:
+    """One material through the whole chain: its packing, pore image and analysis."""
+
+    gradation: object
+    friction: float
+    seed: int
+    packing: object
+    region: np.ndarray
+    exact_porosity: float
+    image: np.ndarray = field(repr=False)
+    analysis: ImageAnalysis = field(repr=False)
+    timings: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {
+            "gradation": self.gradation.to_dict(),
+            "friction": self.friction,
+            "seed": self.seed,
+            "packing": self.packing.to_dict(),
+            "region": self.region.tolist(),
+            "exact_porosity": self.exact_porosity,
+            "analysis": self.analysis.to_dict(),
+            "timings_s": dict(self.timings),
+        }
+
+
+def run_material(
+    D: float = 2.5,
+    A: float = 8.0,
+    friction: float = 0.5,
+    size: float = 4.0,
+    voxels: int = 192,
+    seed: int = 0,
+    d_min: float = 1e-4,
+    n: int | None = None,
+    progress: bool = False,
+) -> MaterialRun:
+    """Sample a fractal gradation, pack it by DEM, image its interior and analyse the image.
+
+    The bed is periodic in x and y with a width of ``size`` d_max, and holds enough grains to
+    stand about ``size + 4.5`` d_max high, so that the region 2 d_max away from the floor and
+    from the free surface (:meth:`Packing.interior`) is about a cube of edge ``size`` d_max.
+
+    Parameters
+    ----------
+    D : float
+        Number-size fractal dimension, 0 < D < 3.
+    A : float
+        Size ratio d_max / d_min > 1.
+    friction : float
+        Inter-particle friction coefficient mu >= 0 (the study's compaction control).
+    size : float
+        Edge of the imaged interior in units of d_max, >= 2.5 (the periodic DEM box must be
+        wider than two grains).
+    voxels : int
+        Voxels along the x (and y) edge of the imaged region (cubic voxels).
+    seed : int
+        Seed of the sampling and the packing.
+    d_min : float
+        Smallest grain diameter, m (default 0.1 mm, a fine sand).  The packing is scale free;
+        d_min sets the physical unit of the pore sizes and of the implied SWCC.
+    n : int, optional
+        Number of grains, instead of the count that fills the bed described above.
+    progress : bool
+        Show progress bars.
+    """
+    from .grains import FractalGradation
+    from .pack import pack
+    from .voxel import voxelize
+
+    A = check_real("A", A, 1.0, low_inclusive=False)
+    friction = check_real("friction", friction, 0.0)
+    size = check_real("size", size, 2.5)
+    voxels = check_int("voxels", voxels, 8, 2048)
+    d_min = check_real("d_min", d_min, 0.0, low_inclusive=False)
+    g = FractalGradation(D, d_min, A * d_min)
+    margin = 2.0 * g.d_max
+    width = size * g.d_max
+    if n is None:
+        # a random packing of spheres holds 0.55-0.64 of its volume; aim for the middle
+        n = g.count_for_volume(0.6 * width * width * (width + 2.0 * margin + 0.5 * g.d_max))
+    n = check_int("n", n, 2)
+    timings = {}
+    t0 = time.perf_counter()
+    packing = pack(g, n=n, friction=friction, seed=seed, width=width, progress=progress)
+    timings["pack"] = time.perf_counter() - t0
+    region = packing.interior(margin)
+    h = width / voxels
+    shape = tuple(max(1, int(np.floor((hi - lo) / h + 1e-9))) for lo, hi in region)
+    region[:, 1] = region[:, 0] + np.asarray(shape) * h  # whole cubic voxels
+    t0 = time.perf_counter()
+    im = voxelize(packing, shape, region=region)
+    timings["voxelize"] = time.perf_counter() - t0
+    analysis = analyze_image(im, voxel_size=h, progress=progress)
+    timings.update(analysis.timings)
+    return MaterialRun(
+        gradation=g,
+        friction=friction,
+        seed=seed,
+        packing=packing,
+        region=region,
+        exact_porosity=packing.porosity(region),
+        image=im,
+        analysis=analysis,
+        timings=timings,
+    )

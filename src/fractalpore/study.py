@@ -243,31 +243,33 @@ def _table(cases: list[dict], results: list[dict]) -> StudyTable:
     return StudyTable(columns=columns, curves=curves)
 
 
-def fractal_case(D: float, mu: float, seed: int, A: float = 8.0, n: int = 5000, voxels: int = 128) -> dict:
+def fractal_case(D: float, mu: float, seed: int, A: float = 8.0, size: float = 3.0, voxels: int = 128) -> dict:
     """One fractal packing through the whole chain: the study's row for (D, mu, A, seed).
 
-    Returns porosity (image and exact), D_bc and its R^2, lacunarity at the smallest and the
-    largest box, succolarity z+ at the largest box, Weibull eta (voxels and d_min units),
-    lambda and R^2, the run time of each step, and the curves (box sizes with counts,
-    lacunarity and succolarity values, the cumulative pore-size curve).
+    ``size`` is the edge of the imaged interior in d_max and ``voxels`` its edge in voxels
+    (see :func:`fractalpore.analysis.run_material`).  Returns porosity (image and exact),
+    D_bc and its R^2, lacunarity at the smallest and the largest box, succolarity z+ at the
+    largest box, Weibull eta (in voxels and in d_min), lambda and R^2, the run time of each
+    step, and the curves (box sizes with counts, lacunarity and succolarity values, the
+    cumulative pore-size curve in voxels).
     """
     from .analysis import run_material
 
-    run = run_material(D=D, A=A, friction=mu, n=n, voxels=voxels, seed=seed, progress=False)
+    run = run_material(D=D, A=A, friction=mu, size=size, voxels=voxels, seed=seed, progress=False)
     a = run.analysis
     lac, suc, bc, psd, wb = a.lacunarity, a.succolarity, a.box_counting, a.pore_size_distribution, a.weibull
     return {
         "porosity": a.porosity,
         "exact_porosity": run.exact_porosity,
         "grains": run.packing.n,
-        "voxel_size": a.voxel_size,
+        "d_min_voxels": run.gradation.d_min / a.voxel_size,
         "D_bc": bc.dimension,
         "D_bc_r2": bc.r2,
         "lacunarity_small": float(lac.values[0]),
         "lacunarity_large": float(lac.values[-1]),
         "succolarity": float(suc.values[-1]),
-        "eta": wb.eta,
-        "eta_dmin": wb.eta * a.voxel_size,
+        "eta_voxels": wb.eta / a.voxel_size,
+        "eta_dmin": wb.eta / run.gradation.d_min,
         "lam": wb.lam,
         "weibull_r2": wb.r2,
         **{f"time_{name.replace(' ', '_')}": t for name, t in run.timings.items()},
@@ -277,6 +279,6 @@ def fractal_case(D: float, mu: float, seed: int, A: float = 8.0, n: int = 5000, 
         "lacunarity": np.asarray(lac.values, float),
         "succolarity_sizes": np.asarray(suc.sizes, float),
         "succolarity_values": np.asarray(suc.values, float),
-        "pore_radii": np.asarray(psd.radii, float),
+        "pore_radii_voxels": np.asarray(psd.radii_voxels, float),
         "pore_cumulative": np.asarray(psd.cumulative, float),
     }

@@ -15,10 +15,12 @@ import numpy as np
 
 __all__ = ["main"]
 
-# the embedded default of the main job: about 3 minutes on 2 cores (see docs/cli.md)
-DEFAULT_GRAINS = 6000
+# The embedded default of the main job: an interior cube of 3 d_max (24 d_min) imaged at
+# 192^3, so d_min spans 8 voxels (about 4,300 grains).  --full is the paper's scale: 512^3
+# with d_min at 8 voxels, an interior of 8 d_max (about 51,000 grains).
+DEFAULT_SIZE = 3.0
 DEFAULT_VOXELS = 192
-FULL_GRAINS = 30000
+FULL_SIZE = 8.0
 FULL_VOXELS = 512
 
 
@@ -56,9 +58,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--D", type=_bounded(0.0, 3.0), default=2.5, help="number-size fractal dimension, 0 < D < 3 (default 2.5)")
     run.add_argument("--A", type=_bounded(1.0, 50.0, high_open=False), default=8.0, help="size ratio d_max/d_min, 1 < A <= 50 (default 8)")
     run.add_argument("--friction", type=_bounded(0.0, 10.0, low_open=False), default=0.5, help="grain friction coefficient mu >= 0 (default 0.5)")
-    run.add_argument("--grains", type=_bounded(2, None, low_open=False, kind=int), default=None, help=f"number of grains (default {DEFAULT_GRAINS}, {FULL_GRAINS} with --full)")
-    run.add_argument("--voxels", type=_bounded(8, 2048, low_open=False, high_open=False, kind=int), default=None, help=f"voxels along the longest side of the imaged region (default {DEFAULT_VOXELS}, {FULL_VOXELS} with --full)")
-    run.add_argument("--full", action="store_true", help=f"paper scale: {FULL_GRAINS} grains, {FULL_VOXELS}^3 image (tens of minutes)")
+    run.add_argument("--size", type=_bounded(2.5, 50.0, low_open=False, high_open=False), default=None, help=f"edge of the imaged interior cube in d_max, 2.5..50 (default {DEFAULT_SIZE:g}, {FULL_SIZE:g} with --full)")
+    run.add_argument("--voxels", type=_bounded(8, 2048, low_open=False, high_open=False, kind=int), default=None, help=f"voxels along the x and y edges of the imaged interior (default {DEFAULT_VOXELS}, {FULL_VOXELS} with --full)")
+    run.add_argument("--grains", type=_bounded(2, None, low_open=False, kind=int), default=None, help="number of grains (default: enough for a bed 4.5 d_max higher than --size)")
+    run.add_argument("--d-min", type=_bounded(0.0, None), default=1e-4, help="smallest grain diameter in metres, sets the unit of pore sizes and suction (default 1e-4)")
+    run.add_argument("--full", action="store_true", help=f"paper scale: {FULL_VOXELS}^3 image of an interior of {FULL_SIZE:g} d_max (about an hour)")
     run.add_argument("--seed", type=_bounded(0, None, low_open=False, kind=int), default=0, help="random seed of sampling and packing (default 0)")
     run.set_defaults(func=_cmd_run)
 
@@ -109,15 +113,17 @@ def _cmd_run(args) -> int:
     from .report import report_folder
 
     out = _out_folder(args)
-    grains = args.grains or (FULL_GRAINS if args.full else DEFAULT_GRAINS)
+    size = args.size or (FULL_SIZE if args.full else DEFAULT_SIZE)
     voxels = args.voxels or (FULL_VOXELS if args.full else DEFAULT_VOXELS)
     progress = not args.quiet and sys.stderr.isatty()
     t0 = time.perf_counter()
     with report_folder(out) as folder:
-        result = run_material(D=args.D, A=args.A, friction=args.friction, n=grains, voxels=voxels, seed=args.seed, progress=progress)
+        result = run_material(D=args.D, A=args.A, friction=args.friction, size=size, voxels=voxels, seed=args.seed,
+                              d_min=args.d_min, n=args.grains, progress=progress)
         result.packing.save(folder / "packing.h5")
         save_image(folder / "pores.h5", result.image, voxel_size=result.analysis.voxel_size)
-        parameters = {"D": args.D, "A": args.A, "friction": args.friction, "grains": grains, "voxels": voxels, "seed": args.seed}
+        parameters = {"D": args.D, "A": args.A, "friction": args.friction, "size_dmax": size, "voxels": voxels,
+                      "grains": result.packing.n, "d_min_m": args.d_min, "seed": args.seed}
         summary = {
             "fractalpore_version": __version__,
             "command": "run",

@@ -78,7 +78,7 @@ def fit_all(samples: list) -> dict:
     for model in swcc.MODELS:
         stats = np.full((len(samples), 3), np.nan)  # r2, rmse, aic
         converged = np.zeros(len(samples), bool)
-        errors = []
+        errors, params = [], [None] * len(samples)
         for i, s in enumerate(samples):
             try:
                 f = swcc.fit(s.psi_cm, s.theta, model, bounds=porosity_bounds(s))
@@ -87,8 +87,9 @@ def fit_all(samples: list) -> dict:
                 continue
             stats[i] = f.r2, f.rmse, f.aic
             converged[i] = f.converged
+            params[i] = f.params
         out[model] = {"r2": stats[:, 0], "rmse": stats[:, 1], "aic": stats[:, 2],
-                      "converged": converged, "errors": errors}
+                      "converged": converged, "errors": errors, "params": params}
     return out
 
 
@@ -296,8 +297,11 @@ def main(argv=None):
                      f"{100 * v['share_above_099']:.1f} %", round(v["median_rmse"], 4),
                      v["not_converged"], len(v["errors"]), v["aic_best"], round(v["time_s"], 2)])
     w, a = results["weibull"], results["assouline"]
+    reach = np.array([p["psi_L"] / s.psi_cm[-1] if p else np.nan for p, s in zip(a["params"], curves)])
     nested = {"assouline_r2_minus_weibull_median": float(np.nanmedian(a["r2"] - w["r2"])),
-              "assouline_better_by_aic": int(np.sum(a["aic"] < w["aic"]))}
+              "assouline_better_by_aic": int(np.sum(a["aic"] < w["aic"])),
+              "psi_L_beyond_10x_max_psi": float(np.mean(reach > 10)),
+              "psi_L_below_2x_max_psi": float(np.mean(reach < 2))}
 
     peer_rows, peer = [], None
     if not args.no_peers:
@@ -340,7 +344,9 @@ def main(argv=None):
           table(["model", "median R^2", "R^2 > 0.97", "R^2 > 0.99", "median RMSE", "not converged", "errors",
                  "best AIC", "time (s)"], rows),
           f"\nAssouline minus Eq. 49 R^2, median over curves: {nested['assouline_r2_minus_weibull_median']:.2e}; "
-          f"Assouline's fifth parameter lowers the AIC on {nested['assouline_better_by_aic']} of {len(curves)} curves.\n"]
+          f"Assouline's fifth parameter lowers the AIC on {nested['assouline_better_by_aic']} of {len(curves)} curves; "
+          f"its psi_L lies beyond 10 x the largest measured suction on {100 * nested['psi_L_beyond_10x_max_psi']:.0f} % "
+          f"of them (the curve is then Eq. 49 within the data) and below 2 x on {100 * nested['psi_L_below_2x_max_psi']:.0f} %.\n"]
     if peer_rows:
         md += ["\n## Peer: unsatfit on the same curves\n",
                "unsatfit with its own starting values (`get_wrf_vg`, `get_wrf_bc`) and bounds (theta_s, theta_r in "

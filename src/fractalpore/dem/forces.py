@@ -11,11 +11,14 @@ partner, overlap delta > 0 and contact-point velocity v of i relative to the par
   by v_t dt, and gives F_t = -k_t xi - gamma_t v_t with gamma_t = 2 zeta sqrt(m_eff k_t); when
   |F_t| > mu f_n the force is held at mu f_n and the spring is reset to match it (slip).
 
-:func:`_pair_force` handles one pair of the half pair list and writes only that pair's
-results (force on i, n x F_t, overlap); :func:`_grain_force` then gathers them for one grain
-through the CSR index and adds gravity and the walls.  Nothing is scattered, so ``prange``
-loops over pairs and then over grains are race-free, and the sums are deterministic whatever
-the number of threads (:func:`_all_forces`, and the stepping kernel in ``simulation.py``).
+:func:`_pair_forces` runs over the half pair list writing only per-pair results (force on
+i, n x F_t, overlap); :func:`_collect` then gathers them per grain through the CSR index and
+adds gravity and the walls.  Nothing is scattered, so both ``prange`` loops are race-free and
+the sums are deterministic whatever the number of threads.
+
+Each kernel is one loop with its body written out, not a loop calling a per-pair function:
+a numba call passing a dozen arrays cost about 150 ns per pair here, five times the work of
+the pair itself (3.3 ms against 0.67 ms per step for 18,000 pairs, one thread).
 """
 
 from __future__ import annotations
@@ -88,150 +91,134 @@ def _contact_law(nx, ny, nz, delta, vx, vy, vz, m_eff, kn, kt, zeta, mu, dt, his
     return fx, fy, fz, tx, ty, tz
 
 
-@njit(cache=True)
-def _pair_force(k, x, v, w, radii, mass, box, periodic, pi, pj, hist, kn, kt, zeta, mu, dt, overlap_limit, pf, pt, pdelta):
-    """Force of listed pair k; returns 1 if it overlaps beyond ``overlap_limit`` x the smaller radius."""
-    i = pi[k]
-    j = pj[k]
-    dx = _separation(x, i, j, box, periodic, 0)
-    dy = _separation(x, i, j, box, periodic, 1)
-    dz = _separation(x, i, j, box, periodic, 2)
-    d2 = dx * dx + dy * dy + dz * dz
-    ri = radii[i]
-    rj = radii[j]
-    rs = ri + rj
-    if d2 >= rs * rs:
-        for c in range(3):
-            hist[k, c] = 0.0
-            pf[k, c] = 0.0
-            pt[k, c] = 0.0
-        pdelta[k] = 0.0
-        return 0
-    dist = np.sqrt(d2)
-    delta = rs - dist
-    pdelta[k] = delta
-    bad = 1 if delta > overlap_limit * min(ri, rj) else 0
-    if dist == 0.0:
-        return 1
-    nx = dx / dist
-    ny = dy / dist
-    nz = dz / dist
-    vx = v[i, 0] - v[j, 0]
-    vy = v[i, 1] - v[j, 1]
-    vz = v[i, 2] - v[j, 2]
-    if mu > 0.0:
-        # contact-point velocity adds (r_i w_i + r_j w_j) x n
-        ax = ri * w[i, 0] + rj * w[j, 0]
-        ay = ri * w[i, 1] + rj * w[j, 1]
-        az = ri * w[i, 2] + rj * w[j, 2]
-        vx += ay * nz - az * ny
-        vy += az * nx - ax * nz
-        vz += ax * ny - ay * nx
-    m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
-    fx, fy, fz, tx, ty, tz = _contact_law(nx, ny, nz, delta, vx, vy, vz, m_eff, kn, kt, zeta, mu, dt, hist, k)
-    pf[k, 0] = fx
-    pf[k, 1] = fy
-    pf[k, 2] = fz
-    pt[k, 0] = tx
-    pt[k, 1] = ty
-    pt[k, 2] = tz
-    return bad
-
-
-@njit(cache=True)
-def _grain_force(
-    p, x, v, w, radii, mass, gravity, owner_start, in_start, in_pairs, pf, pt,
-    wall_axis, wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, dt, overlap_limit, f, t, fc,
-):
-    """Total force and torque on grain p: gravity, its pairs, its walls.
-
-    ``fc[p]`` receives the sum of its contact-force magnitudes (for the static criterion).
-    Returns (1 if it overlaps a wall beyond the limit, 1 if its force or torque is not finite).
-    """
-    nwalls = wall_axis.shape[0]
-    bad = 0
-    r = radii[p]
-    m = mass[p]
-    fx = m * gravity[0]
-    fy = m * gravity[1]
-    fz = m * gravity[2]
-    tx = 0.0
-    ty = 0.0
-    tz = 0.0
-    mag = 0.0
-    for k in range(owner_start[p], owner_start[p + 1]):
-        fx += pf[k, 0]
-        fy += pf[k, 1]
-        fz += pf[k, 2]
-        tx += r * pt[k, 0]
-        ty += r * pt[k, 1]
-        tz += r * pt[k, 2]
-        mag += np.sqrt(pf[k, 0] ** 2 + pf[k, 1] ** 2 + pf[k, 2] ** 2)
-    for s in range(in_start[p], in_start[p + 1]):
-        k = in_pairs[s]
-        fx -= pf[k, 0]
-        fy -= pf[k, 1]
-        fz -= pf[k, 2]
-        tx += r * pt[k, 0]
-        ty += r * pt[k, 1]
-        tz += r * pt[k, 2]
-        mag += np.sqrt(pf[k, 0] ** 2 + pf[k, 1] ** 2 + pf[k, 2] ** 2)
-    for q in range(nwalls):
-        a = wall_axis[q]
-        side = wall_side[q]
-        h = p * nwalls + q
-        delta = r - side * (wall_pos[q] - x[p, a])
-        if delta <= 0.0:
-            wall_hist[h, 0] = 0.0
-            wall_hist[h, 1] = 0.0
-            wall_hist[h, 2] = 0.0
+@njit(cache=True, parallel=True)
+def _pair_forces(x, v, w, radii, mass, box, periodic, pi, pj, hist, kn, kt, zeta, mu, dt, overlap_limit, pf, pt, pdelta):
+    """Forces of every listed pair; returns how many overlap beyond ``overlap_limit`` x the smaller radius."""
+    nbad = 0
+    for k in prange(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        dx, dy, dz = _separation(x, i, j, box, periodic)
+        d2 = dx * dx + dy * dy + dz * dz
+        ri = radii[i]
+        rj = radii[j]
+        rs = ri + rj
+        if d2 >= rs * rs:
+            for c in range(3):
+                hist[k, c] = 0.0
+                pf[k, c] = 0.0
+                pt[k, c] = 0.0
+            pdelta[k] = 0.0
             continue
-        if delta > overlap_limit * r:
-            bad = 1
-        nx = side if a == 0 else 0.0
-        ny = side if a == 1 else 0.0
-        nz = side if a == 2 else 0.0
-        vx = v[p, 0]
-        vy = v[p, 1]
-        vz = v[p, 2]
+        dist = np.sqrt(d2)
+        delta = rs - dist
+        pdelta[k] = delta
+        nbad += 1 if delta > overlap_limit * min(ri, rj) else 0
+        if dist == 0.0:
+            continue
+        nx = dx / dist
+        ny = dy / dist
+        nz = dz / dist
+        vx = v[i, 0] - v[j, 0]
+        vy = v[i, 1] - v[j, 1]
+        vz = v[i, 2] - v[j, 2]
         if mu > 0.0:
-            vx += r * (w[p, 1] * nz - w[p, 2] * ny)
-            vy += r * (w[p, 2] * nx - w[p, 0] * nz)
-            vz += r * (w[p, 0] * ny - w[p, 1] * nx)
-        cfx, cfy, cfz, ctx, cty, ctz = _contact_law(nx, ny, nz, delta, vx, vy, vz, m, kn, kt, zeta, mu, dt, wall_hist, h)
-        fx += cfx
-        fy += cfy
-        fz += cfz
-        tx += r * ctx
-        ty += r * cty
-        tz += r * ctz
-        mag += np.sqrt(cfx * cfx + cfy * cfy + cfz * cfz)
-    f[p, 0] = fx
-    f[p, 1] = fy
-    f[p, 2] = fz
-    t[p, 0] = tx
-    t[p, 1] = ty
-    t[p, 2] = tz
-    fc[p] = mag
-    ok = np.isfinite(fx) and np.isfinite(fy) and np.isfinite(fz) and np.isfinite(tx) and np.isfinite(ty) and np.isfinite(tz)
-    return bad, 0 if ok else 1
+            # contact-point velocity adds (r_i w_i + r_j w_j) x n
+            ax = ri * w[i, 0] + rj * w[j, 0]
+            ay = ri * w[i, 1] + rj * w[j, 1]
+            az = ri * w[i, 2] + rj * w[j, 2]
+            vx += ay * nz - az * ny
+            vy += az * nx - ax * nz
+            vz += ax * ny - ay * nx
+        m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
+        fx, fy, fz, tx, ty, tz = _contact_law(nx, ny, nz, delta, vx, vy, vz, m_eff, kn, kt, zeta, mu, dt, hist, k)
+        pf[k, 0] = fx
+        pf[k, 1] = fy
+        pf[k, 2] = fz
+        pt[k, 0] = tx
+        pt[k, 1] = ty
+        pt[k, 2] = tz
+    return nbad
 
 
 @njit(cache=True, parallel=True)
-def _all_forces(
-    x, v, w, radii, mass, gravity, box, periodic, pi, pj, owner_start, in_start, in_pairs, hist, pf, pt, pdelta,
+def _collect(
+    x, v, w, radii, mass, gravity, owner_start, in_start, in_pairs, pf, pt,
     wall_axis, wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, dt, overlap_limit, f, t, fc,
 ):
-    """Forces and torques of the current state; returns (overlaps beyond the limit, non-finite grains)."""
+    """Total force and torque on every grain: gravity, its pairs, its walls.
+
+    ``fc`` receives the sum of contact-force magnitudes on each grain (for the static
+    criterion).  Returns (grains overlapping a wall beyond the limit, grains with a non-finite
+    force or torque).
+    """
+    nwalls = wall_axis.shape[0]
     nbad = 0
-    for k in prange(pi.shape[0]):
-        nbad += _pair_force(k, x, v, w, radii, mass, box, periodic, pi, pj, hist, kn, kt, zeta, mu, dt, overlap_limit, pf, pt, pdelta)
     nnan = 0
     for p in prange(x.shape[0]):
-        b, bad_value = _grain_force(
-            p, x, v, w, radii, mass, gravity, owner_start, in_start, in_pairs, pf, pt,
-            wall_axis, wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, dt, overlap_limit, f, t, fc,
-        )
-        nbad += b
-        nnan += bad_value
+        r = radii[p]
+        m = mass[p]
+        fx = m * gravity[0]
+        fy = m * gravity[1]
+        fz = m * gravity[2]
+        tx = 0.0
+        ty = 0.0
+        tz = 0.0
+        mag = 0.0
+        for k in range(owner_start[p], owner_start[p + 1]):
+            fx += pf[k, 0]
+            fy += pf[k, 1]
+            fz += pf[k, 2]
+            tx += r * pt[k, 0]
+            ty += r * pt[k, 1]
+            tz += r * pt[k, 2]
+            mag += np.sqrt(pf[k, 0] ** 2 + pf[k, 1] ** 2 + pf[k, 2] ** 2)
+        for s in range(in_start[p], in_start[p + 1]):
+            k = in_pairs[s]
+            fx -= pf[k, 0]
+            fy -= pf[k, 1]
+            fz -= pf[k, 2]
+            tx += r * pt[k, 0]
+            ty += r * pt[k, 1]
+            tz += r * pt[k, 2]
+            mag += np.sqrt(pf[k, 0] ** 2 + pf[k, 1] ** 2 + pf[k, 2] ** 2)
+        for q in range(nwalls):
+            a = wall_axis[q]
+            side = wall_side[q]
+            h = p * nwalls + q
+            delta = r - side * (wall_pos[q] - x[p, a])
+            if delta <= 0.0:
+                wall_hist[h, 0] = 0.0
+                wall_hist[h, 1] = 0.0
+                wall_hist[h, 2] = 0.0
+                continue
+            if delta > overlap_limit * r:
+                nbad += 1
+            nx = side if a == 0 else 0.0
+            ny = side if a == 1 else 0.0
+            nz = side if a == 2 else 0.0
+            vx = v[p, 0]
+            vy = v[p, 1]
+            vz = v[p, 2]
+            if mu > 0.0:
+                vx += r * (w[p, 1] * nz - w[p, 2] * ny)
+                vy += r * (w[p, 2] * nx - w[p, 0] * nz)
+                vz += r * (w[p, 0] * ny - w[p, 1] * nx)
+            cfx, cfy, cfz, ctx, cty, ctz = _contact_law(nx, ny, nz, delta, vx, vy, vz, m, kn, kt, zeta, mu, dt, wall_hist, h)
+            fx += cfx
+            fy += cfy
+            fz += cfz
+            tx += r * ctx
+            ty += r * cty
+            tz += r * ctz
+            mag += np.sqrt(cfx * cfx + cfy * cfy + cfz * cfz)
+        f[p, 0] = fx
+        f[p, 1] = fy
+        f[p, 2] = fz
+        t[p, 0] = tx
+        t[p, 1] = ty
+        t[p, 2] = tz
+        fc[p] = mag
+        ok = np.isfinite(fx) and np.isfinite(fy) and np.isfinite(fz) and np.isfinite(tx) and np.isfinite(ty) and np.isfinite(tz)
+        nnan += 0 if ok else 1
     return nbad, nnan

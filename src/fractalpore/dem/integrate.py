@@ -1,7 +1,8 @@
 """Time integration (velocity Verlet, as LIGGGHTS ``nve/sphere``) and the critical time step.
 
 One step is: half kick (v += dt/2 F/m, w += dt/2 T/I), drift (x += dt v, wrapped into the
-periodic box), forces at the new positions with the half-step velocities, half kick.  The
+periodic box, with the Verlet-list staleness test), forces at the new positions with the
+half-step velocities, half kick.  The
 PFC-style local damping acts in the kicks: each component of the force (torque) is reduced
 by alpha |F_k| in the direction that opposes the velocity component (angular velocity).
 
@@ -42,30 +43,35 @@ def _damped(f, v, alpha):
     return f - alpha * abs(f) * (1.0 if v > 0.0 else -1.0)
 
 
-@njit(cache=True)
-def _kick(p, v, w, f, t, inv_mass, inv_inertia, half_dt, alpha, rotation):
-    """v += dt/2 F/m and (with rotation) w += dt/2 T/I for grain p, with local damping alpha."""
-    for k in range(3):
-        v[p, k] += half_dt * _damped(f[p, k], v[p, k], alpha) * inv_mass[p]
-    if rotation:
+@njit(cache=True, parallel=True)
+def _kick(v, w, f, t, inv_mass, inv_inertia, half_dt, alpha, rotation):
+    """v += dt/2 F/m and (with rotation) w += dt/2 T/I, both with local damping alpha."""
+    for p in prange(v.shape[0]):
         for k in range(3):
-            w[p, k] += half_dt * _damped(t[p, k], w[p, k], alpha) * inv_inertia[p]
+            v[p, k] += half_dt * _damped(f[p, k], v[p, k], alpha) * inv_mass[p]
+        if rotation:
+            for k in range(3):
+                w[p, k] += half_dt * _damped(t[p, k], w[p, k], alpha) * inv_inertia[p]
 
 
-@njit(cache=True)
-def _drift(p, x, v, images, reference, box, periodic, dt, limit):
-    """x += dt v for grain p, wrapped on periodic axes (wraps counted in ``images``).
+@njit(cache=True, parallel=True)
+def _drift(x, v, images, reference, box, periodic, dt, limit):
+    """x += dt v, wrapping periodic axes into [0, L) and counting the wraps in ``images``.
 
-    Returns 1 if the grain is now further than ``limit`` from ``reference`` (list stale).
+    Returns how many grains are now further than ``limit`` from ``reference`` (the Verlet
+    list is stale when any is).
     """
-    d2 = 0.0
-    for k in range(3):
-        x[p, k] += dt * v[p, k]
-        d = x[p, k] - reference[p, k]
-        if periodic[k]:
-            wrapped, shift = _wrap(x[p, k], box[k])
-            x[p, k] = wrapped
-            images[p, k] += shift
-            d -= box[k] * np.round(d / box[k])
-        d2 += d * d
-    return 1 if d2 > limit * limit else 0
+    stale = 0
+    for p in prange(x.shape[0]):
+        d2 = 0.0
+        for k in range(3):
+            x[p, k] += dt * v[p, k]
+            d = x[p, k] - reference[p, k]
+            if periodic[k]:
+                wrapped, shift = _wrap(x[p, k], box[k])
+                x[p, k] = wrapped
+                images[p, k] += shift
+                d -= box[k] * np.round(d / box[k])
+            d2 += d * d
+        stale += 1 if d2 > limit * limit else 0
+    return stale

@@ -196,9 +196,7 @@ def _search(x, radii, level, skin, box, periodic, lo, cell, ncell, start, order,
                             j = order[s]
                             if L == li and j <= i:
                                 continue
-                            dx = _separation(x, i, j, box, periodic, 0)
-                            dy = _separation(x, i, j, box, periodic, 1)
-                            dz = _separation(x, i, j, box, periodic, 2)
+                            dx, dy, dz = _separation(x, i, j, box, periodic)
                             cut = radii[i] + radii[j] + skin
                             if dx * dx + dy * dy + dz * dz < cut * cut:
                                 if fill:

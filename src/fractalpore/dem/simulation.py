@@ -3,8 +3,8 @@
 The pieces compose as in jax-md: ``space`` (periodic wrap and nearest-image separation),
 ``neighbors`` (multilevel grid, Verlet list, history remap), ``forces`` (the contact law,
 pair and wall kernels), ``integrate`` (velocity Verlet, local damping, critical step).
-:func:`_advance` runs steps inside numba until the pair list goes stale or a guard trips,
-and returns a status code that :class:`Simulation` turns into an exception naming the step,
+:meth:`Simulation.step` chains the four race-free kernels of a step (kick, drift, pair forces,
+gather) and turns their counts into a rebuild of the list or an exception naming the step,
 the grain and the knob to turn.
 
 Guards (never silent garbage):
@@ -12,8 +12,12 @@ Guards (never silent garbage):
 * a non-finite force, torque or position stops the run (``InstabilityError``);
 * an overlap beyond ``MAX_OVERLAP`` (a quarter of the smaller radius) stops the run;
 * the mechanical energy (kinetic + elastic + gravitational potential) of a system whose
-  only input is gravity cannot grow; growth beyond 10 % of the largest kinetic-plus-elastic
-  energy seen stops the run (checked every ``ENERGY_CHECK_STEPS`` steps).
+  only input is gravity cannot grow; growth beyond 10 % of an energy scale stops the run
+  (checked every ``ENERGY_CHECK_STEPS`` steps).  The scale is the larger of the most
+  kinetic-plus-elastic energy seen and sum(m |g| d), the work that lifts every grain by its
+  own diameter: a sliding contact's spring holds a small energy that is not mechanical
+  (the dashpot part of the reset spring) and must not trip the guard, while a numerical
+  instability grows exponentially past any such scale within a few checks.
 """
 
 from __future__ import annotations
@@ -22,10 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import numba
-from numba import njit, prange
 
 from .._validation import as_finite_array, as_rng, check_int, check_real
-from .forces import _all_forces, _grain_force, _pair_force
+from .forces import _collect, _pair_forces
 from .integrate import DEFAULT_SAFETY, STABLE_FRACTION, _drift, _kick, contact_time
 from .material import Material
 from .neighbors import build_neighbor_list, remap_history
@@ -44,7 +47,7 @@ PARALLEL_MIN_GRAINS = 10000
 #: stiffness=None sets k_n so that the load p d_max^2 compresses a contact by this fraction of d_min.
 STIFFNESS_OVERLAP = 0.005
 
-_OK, _STALE, _OVERLAP, _NONFINITE = 0, 1, 2, 3
+_OK, _OVERLAP, _NONFINITE = 0, 1, 2
 
 
 class InstabilityError(RuntimeError):
@@ -71,51 +74,6 @@ class Contacts:
 
     def to_dict(self) -> dict:
         return {"pairs": self.pairs.tolist(), "overlaps": self.overlaps.tolist(), "forces": self.forces.tolist()}
-
-
-@njit(cache=True, parallel=True)
-def _advance(
-    nsteps, drifted, x, v, w, f, t, fc, images, reference, radii, mass, inv_mass, inv_inertia,
-    box, periodic, gravity, dt, pi, pj, owner_start, in_start, in_pairs, hist, pf, pt, pdelta,
-    wall_axis, wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, alpha, rotation, half_skin, overlap_limit,
-):
-    """Up to ``nsteps`` velocity-Verlet steps; returns (steps completed, status).
-
-    Three race-free parallel loops per step: kick and drift (per grain), pair forces (per
-    pair), gather and kick (per grain).  ``drifted`` says the first step's kick and drift were
-    already done (the previous call stopped there because the list went stale; it has been
-    rebuilt since).
-    """
-    half = 0.5 * dt
-    n = x.shape[0]
-    s = 0
-    while s < nsteps:
-        if not drifted:
-            stale = 0
-            for p in prange(n):
-                _kick(p, v, w, f, t, inv_mass, inv_inertia, half, alpha, rotation)
-                stale += _drift(p, x, v, images, reference, box, periodic, dt, half_skin)
-            if stale > 0:
-                return s, _STALE
-        drifted = False
-        nbad = 0
-        for k in prange(pi.shape[0]):
-            nbad += _pair_force(k, x, v, w, radii, mass, box, periodic, pi, pj, hist, kn, kt, zeta, mu, dt, overlap_limit, pf, pt, pdelta)
-        nnan = 0
-        for p in prange(n):
-            b, bad_value = _grain_force(
-                p, x, v, w, radii, mass, gravity, owner_start, in_start, in_pairs, pf, pt,
-                wall_axis, wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, dt, overlap_limit, f, t, fc,
-            )
-            _kick(p, v, w, f, t, inv_mass, inv_inertia, half, alpha, rotation)
-            nbad += b
-            nnan += bad_value
-        s += 1
-        if nnan > 0:
-            return s, _NONFINITE
-        if nbad > 0:
-            return s, _OVERLAP
-    return s, _OK
 
 
 class Simulation:
@@ -298,29 +256,24 @@ class Simulation:
         self._allocate_pairs(hist)
         self.rebuilds += 1
 
-    def _kernel_args(self):
+    def _forces(self, dt):
+        """Pair and grain forces of the current state (``dt`` advances the springs); returns a status."""
         nl = self._list
         m = self.material
-        return (
-            self._x, self._v, self._w, self._f, self._t, self._fc, self._images, nl.reference, self.radii, self.mass,
-            self._inv_mass, self._inv_inertia, self.box, self._periodic, self.gravity, self.dt,
-            nl.pair_i, nl.pair_j, nl.owner_start, nl.in_start, nl.in_pairs, self._hist, self._pf, self._pt, self._pdelta,
-            self._wall_axis, self._wall_pos, self._wall_side, self._wall_hist,
-            self.stiffness, self._kt, self._zeta, m.friction, m.local_damping, self._rotation,
-            0.5 * self.skin, MAX_OVERLAP,
+        nbad = _pair_forces(
+            self._x, self._v, self._w, self.radii, self.mass, self.box, self._periodic, nl.pair_i, nl.pair_j,
+            self._hist, self.stiffness, self._kt, self._zeta, m.friction, dt, MAX_OVERLAP, self._pf, self._pt, self._pdelta,
         )
+        nbad_wall, nnan = _collect(
+            self._x, self._v, self._w, self.radii, self.mass, self.gravity, nl.owner_start, nl.in_start, nl.in_pairs,
+            self._pf, self._pt, self._wall_axis, self._wall_pos, self._wall_side, self._wall_hist,
+            self.stiffness, self._kt, self._zeta, m.friction, dt, MAX_OVERLAP, self._f, self._t, self._fc,
+        )
+        return _NONFINITE if nnan else (_OVERLAP if nbad + nbad_wall else _OK)
 
     def _compute_forces(self):
         """Forces of the current state, without moving (used at start)."""
-        nl = self._list
-        m = self.material
-        nbad, nnan = _all_forces(
-            self._x, self._v, self._w, self.radii, self.mass, self.gravity, self.box, self._periodic,
-            nl.pair_i, nl.pair_j, nl.owner_start, nl.in_start, nl.in_pairs, self._hist, self._pf, self._pt, self._pdelta,
-            self._wall_axis, self._wall_pos, self._wall_side, self._wall_hist,
-            self.stiffness, self._kt, self._zeta, m.friction, 0.0, MAX_OVERLAP, self._f, self._t, self._fc,
-        )
-        self._raise_for(_NONFINITE if nnan else (_OVERLAP if nbad else _OK))
+        self._raise_for(self._forces(0.0))
 
     def _raise_for(self, status):
         if status == _OK:
@@ -358,7 +311,8 @@ class Simulation:
         kinetic = self.kinetic_energy()
         elastic = self.elastic_energy()
         total = kinetic + elastic + self.potential_energy()
-        self._energy_scale = max(self._energy_scale, kinetic + elastic)
+        weight_scale = float((self.mass * 2.0 * self.radii).sum() * np.linalg.norm(self.gravity))
+        self._energy_scale = max(self._energy_scale, kinetic + elastic, weight_scale)
         self._energy_min = min(self._energy_min, total)
         if total - self._energy_min > 0.1 * self._energy_scale and self._energy_scale > 0:
             e = 0.5 * self.mass * (self._v**2).sum(axis=1)
@@ -382,25 +336,27 @@ class Simulation:
         """
         if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 0:
             raise TypeError(f"`n` must be a non-negative int, got {n!r}")
-        remaining = int(n)
-        drifted = False
+        m = self.material
+        half = 0.5 * self.dt
         outer_threads = numba.get_num_threads()
-        while remaining > 0:
-            numba.set_num_threads(self.threads)
-            try:
-                done, status = _advance(remaining, drifted, *self._kernel_args())
-            finally:
-                numba.set_num_threads(outer_threads)
-            remaining -= done
-            self.steps += done
-            drifted = status == _STALE
-            if drifted:
-                self._rebuild()
-                continue
-            self._raise_for(status)
-            if self.steps - self._last_energy_check >= ENERGY_CHECK_STEPS or remaining == 0:
-                self._check_energy()
-                self._last_energy_check = self.steps
+        numba.set_num_threads(self.threads)
+        try:
+            for _ in range(int(n)):
+                _kick(self._v, self._w, self._f, self._t, self._inv_mass, self._inv_inertia, half, m.local_damping, self._rotation)
+                stale = _drift(self._x, self._v, self._images, self._list.reference, self.box, self._periodic, self.dt, 0.5 * self.skin)
+                if stale:
+                    self._rebuild()
+                status = self._forces(self.dt)
+                _kick(self._v, self._w, self._f, self._t, self._inv_mass, self._inv_inertia, half, m.local_damping, self._rotation)
+                self.steps += 1
+                self._raise_for(status)
+                if self.steps - self._last_energy_check >= ENERGY_CHECK_STEPS:
+                    self._check_energy()
+                    self._last_energy_check = self.steps
+        finally:
+            numba.set_num_threads(outer_threads)
+        self._check_energy()
+        self._last_energy_check = self.steps
 
     # ----------------------------------------------------------------- state
     @property

@@ -14,16 +14,31 @@ __all__ = []
 
 
 @njit(cache=True)
-def _separation(x, i, j, box, periodic, k):
-    """x[j, k] - x[i, k], to the nearest periodic image on a periodic axis."""
-    d = x[j, k] - x[i, k]
-    if periodic[k]:
-        half = 0.5 * box[k]
-        if d > half:
-            d -= box[k]
-        elif d < -half:
-            d += box[k]
-    return d
+def _separation(x, i, j, box, periodic):
+    """x[j] - x[i] as (dx, dy, dz), to the nearest periodic image on periodic axes.
+
+    Written with compares rather than ``d - L round(d / L)``: the division made the pair
+    kernel 2x slower (benchmarks/results/dem.md), and |d| < L holds for listed pairs.
+    """
+    dx = x[j, 0] - x[i, 0]
+    dy = x[j, 1] - x[i, 1]
+    dz = x[j, 2] - x[i, 2]
+    if periodic[0]:
+        if dx > 0.5 * box[0]:
+            dx -= box[0]
+        elif dx < -0.5 * box[0]:
+            dx += box[0]
+    if periodic[1]:
+        if dy > 0.5 * box[1]:
+            dy -= box[1]
+        elif dy < -0.5 * box[1]:
+            dy += box[1]
+    if periodic[2]:
+        if dz > 0.5 * box[2]:
+            dz -= box[2]
+        elif dz < -0.5 * box[2]:
+            dz += box[2]
+    return dx, dy, dz
 
 
 @njit(cache=True)

@@ -1,0 +1,236 @@
+"""DEM benchmark: speed and porosity against LIGGGHTS on the same scenes, the protocol study
+against Eq. 31, cost against N and size ratio, and porosity against time step and tolerance.
+
+Run from the repository root (heavy: use the lock)::
+
+    flock /tmp/fractalpore-bench.lock python -m benchmarks.bench_dem [--quick]
+
+LIGGGHTS (Debian package ``liggghts``) is run as a peer when it is on the PATH; its input
+script is benchmarks/liggghts/settle.in and reads the very cloud our run starts from.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import fractalpore as fp
+from fractalpore import dem
+from fractalpore.packing import Packing
+
+from ._common import table, write_results
+
+HERE = Path(__file__).resolve().parent
+LIGGGHTS_INPUT = HERE / "liggghts" / "settle.in"
+D = 1e-3  # monodisperse diameter, m
+
+
+def mono_scene(n, seed=0):
+    r = np.full(n, 0.5 * D)
+    width = (n * np.pi / 6 * D**3 / 0.6) ** (1 / 3)
+    x, h = dem.random_cloud(r, width, solid_fraction=0.3, seed=seed)
+    return r, x, np.array([width, width, h])
+
+
+def interior_porosity(p: Packing, margin):
+    return p.porosity(p.interior(margin))
+
+
+def run_ours(r, x, box, mu, local_damping=0.0, threads=None, safety=None, force_tol=1e-3):
+    mat = dem.Material(friction=mu, restitution=0.5, local_damping=local_damping)
+    kw = {} if safety is None else {"safety": safety}
+    sim = dem.Simulation(r, x, box=box, material=mat, threads=threads, **kw)
+    t0 = time.perf_counter()
+    p = dem.settle(sim, progress=False, force_tol=force_tol)
+    wall = time.perf_counter() - t0
+    return sim, p, wall
+
+
+def run_liggghts(sim: dem.Simulation, x0, steps, workdir):
+    """The same scene and contact law in LIGGGHTS for ``steps`` steps; returns (Packing, loop seconds)."""
+    n = sim.n
+    data = Path(workdir) / "cloud.data"
+    with open(data, "w") as f:
+        f.write(f"fractalpore cloud\n\n{n} atoms\n1 atom types\n\n")
+        f.write(f"0 {sim.box[0]:.17g} xlo xhi\n0 {sim.box[1]:.17g} ylo yhi\n0 {sim.box[2] * 1.5:.17g} zlo zhi\n\nAtoms\n\n")
+        for i in range(n):
+            f.write(f"{i + 1} 1 {2 * sim.radii[i]:.17g} {sim.material.density:.17g} {x0[i, 0]:.17g} {x0[i, 1]:.17g} {x0[i, 2]:.17g}\n")
+    m_eff = 0.5 * sim.mass[0]  # monodisperse: one effective mass; LIGGGHTS multiplies gamma by it
+    kn, kt, zeta = sim.stiffness, sim._kt, sim._zeta
+    out = Path(workdir) / "final.dump"
+    var = {
+        "data": data, "kn": kn, "kt": kt, "gn": 2 * zeta * np.sqrt(kn / m_eff), "gt": 2 * zeta * np.sqrt(kt / m_eff),
+        "mu": sim.material.friction, "dt": sim.dt, "steps": steps, "out": out, "skin": sim.skin,
+    }
+    cmd = ["liggghts", "-in", str(LIGGGHTS_INPUT), "-log", str(Path(workdir) / "log.liggghts"), "-screen", "none"]
+    for k, v in var.items():
+        cmd += ["-var", k, repr(float(v)) if isinstance(v, (float, np.floating)) else str(v)]
+    subprocess.run(cmd, check=True, env={**os.environ, "OMP_NUM_THREADS": "1"})
+    loop = None
+    for line in (Path(workdir) / "log.liggghts").read_text().splitlines():
+        if line.startswith("Loop time of"):
+            loop = float(line.split()[3])
+    rows = np.loadtxt(out, skiprows=9)
+    rows = rows[np.argsort(rows[:, 0])]
+    return Packing(rows[:, 2:5], rows[:, 1], sim.box, (True, True, False)), loop
+
+
+def side_by_side(n, mus, workdir, rows, data):
+    """Same cloud, same contact law, viscous damping only: porosity and speed in both codes."""
+    r, x, box = mono_scene(n)
+    for mu in mus:
+        sim, p, wall = run_ours(r, x, box, mu, threads=1)
+        psteps = n * sim.steps / wall
+        entry = {"mu": mu, "n": n, "steps": sim.steps, "ours_porosity": interior_porosity(p, 2 * D),
+                 "ours_wall_s": wall, "ours_psteps_per_s_1thread": psteps}
+        if shutil.which("liggghts"):
+            lp, loop = run_liggghts(sim, x, sim.steps, workdir)
+            entry.update(liggghts_porosity=interior_porosity(lp, 2 * D), liggghts_loop_s=loop,
+                         liggghts_psteps_per_s=n * sim.steps / loop)
+        data["side_by_side"].append(entry)
+        rows.append([mu, n, sim.steps, entry["ours_porosity"], entry.get("liggghts_porosity", float("nan")),
+                     entry["ours_porosity"] - entry.get("liggghts_porosity", float("nan")), psteps,
+                     entry.get("liggghts_psteps_per_s", float("nan"))])
+
+
+def threads_speed(n, data):
+    """Particle-steps per second on 1 and 2 threads over the same 2,000 steps of a settle."""
+    r, x, box = mono_scene(n)
+    out = {}
+    for threads in (1, 2):
+        sim = dem.Simulation(r, x, box=box, material=dem.Material(friction=0.5), threads=threads)
+        sim.step(20)
+        t0 = time.perf_counter()
+        sim.step(2000)
+        out[threads] = n * 2000 / (time.perf_counter() - t0)
+    data["threads"] = {"n": n, "psteps_per_s": out}
+    return out
+
+
+def protocol_study(n, mus, data, rows):
+    r, x, box = mono_scene(n)
+    for mu in mus:
+        _, p, wall = run_ours(r, x, box, mu, local_damping=0.7)
+        phi = interior_porosity(p, 2 * D)
+        eq31 = float(fp.theory.phi1_from_friction(mu))
+        data["protocol_pfc"].append({"mu": mu, "n": n, "porosity": phi, "eq31": eq31, "wall_s": wall})
+        rows.append([mu, n, phi, eq31, phi - eq31, wall])
+
+
+def scaling(data, rows, quick):
+    """Cost of a step (including amortised list rebuilds) on a loose falling cloud."""
+    sizes = [1000, 10000] if quick else [1000, 10000, 100000]
+    for ratio in (1.0001, 8.0):
+        for n in sizes:
+            rows.append(_cost_row(n, ratio, data))
+    for ratio in (2.0, 5.0, 20.0):
+        rows.append(_cost_row(10000, ratio, data))
+
+
+def _cost_row(n, ratio, data):
+    g = fp.FractalGradation(2.5, 1e-3, ratio * 1e-3)
+    d = g.sample(n, seed=0)
+    width = max((np.pi / 6 * (d**3).sum() / 0.6) ** (1 / 3), 2.5 * g.d_max)
+    x, h = dem.random_cloud(d / 2, width, solid_fraction=0.3, seed=0)
+    sim = dem.Simulation(d / 2, x, box=(width, width, h), material=dem.Material(friction=0.5, stiffness=1e3), threads=1)
+    sim.step(10)
+    t0 = time.perf_counter()
+    sim.step(300)
+    per_step = (time.perf_counter() - t0) / 300
+    t0 = time.perf_counter()
+    sim._rebuild()
+    build = time.perf_counter() - t0
+    entry = {"n": n, "ratio": round(ratio, 3), "s_per_step": per_step, "s_per_build": build, "pairs": sim._list.n_pairs,
+             "levels": sim._list.levels}
+    data["scaling"].append(entry)
+    return [n, round(ratio, 3), sim._list.levels, sim._list.n_pairs, per_step * 1e3, per_step / n * 1e9, build * 1e3]
+
+
+def accuracy(n, data, rows):
+    r, x, box = mono_scene(n, seed=1)
+    for safety in (0.05, 0.1, 0.2):
+        for force_tol in (1e-2, 1e-3):
+            sim, p, wall = run_ours(r, x, box, 0.5, local_damping=0.7, safety=safety, force_tol=force_tol)
+            phi = interior_porosity(p, 2 * D)
+            data["accuracy"].append({"safety": safety, "force_tol": force_tol, "porosity": phi, "steps": sim.steps, "wall_s": wall})
+            rows.append([safety, force_tol, phi, sim.steps, wall])
+
+
+def pack_timing(data, rows, sizes):
+    g = fp.FractalGradation(2.5, 1e-3, 8e-3)
+    for n in sizes:
+        t0 = time.perf_counter()
+        p = fp.pack(g, n=n, progress=False)
+        wall = time.perf_counter() - t0
+        margin = g.d_max
+        entry = {"n": n, "wall_s": wall, "steps": p.meta["steps"], "porosity_interior": interior_porosity(p, margin),
+                 "max_overlap_over_dmin": p.meta["max_overlap_over_dmin"], "box": p.box.tolist()}
+        data["pack"].append(entry)
+        rows.append([n, wall, p.meta["steps"], entry["porosity_interior"], entry["max_overlap_over_dmin"]])
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smaller scenes (a smoke run, minutes)")
+    args = parser.parse_args(argv)
+    quick = args.quick
+    n_mono = 1000 if quick else 4000
+    data = {"side_by_side": [], "protocol_pfc": [], "scaling": [], "accuracy": [], "pack": []}
+    md = []
+
+    # warm up the numba caches so that no timing below includes compilation
+    r, x, box = mono_scene(200)
+    t0 = time.perf_counter()
+    run_ours(r, x, box, 0.5)
+    data["first_call_s"] = time.perf_counter() - t0
+
+    rows = []
+    with tempfile.TemporaryDirectory() as work:
+        side_by_side(n_mono, (0.0, 0.3, 0.5), work, rows, data)
+    md.append("## Same scene, same contact law (viscous damping, e = 0.5): fractalpore and LIGGGHTS\n")
+    md.append(f"Monodisperse d = 1 mm, {n_mono} grains dropped from one random cloud (solid fraction 0.3), periodic x/y, "
+              "floor; LIGGGHTS runs as many steps as our settle took.  Interior porosity 2 d from floor and surface.\n")
+    md.append(table(["mu", "n", "steps", "phi ours", "phi LIGGGHTS", "difference", "ours p-steps/s (1 thread)",
+                     "LIGGGHTS p-steps/s (1 proc)"], rows))
+
+    speed = threads_speed(n_mono, data)
+    md.append(f"\n## Threads\n\n{n_mono} grains, 2,000 steps of a settle: {speed[1]:.3g} particle-steps/s on 1 thread, "
+              f"{speed[2]:.3g} on 2 (x{speed[2] / speed[1]:.2f}).\n")
+
+    rows = []
+    protocol_study(n_mono, (0.0, 0.1, 0.3, 0.5, 0.7), data, rows)
+    md.append("\n## Protocol \"pfc\" (local damping 0.7 + e = 0.5) against Eq. 31\n")
+    md.append(table(["mu", "n", "phi ours", "Eq. 31", "difference", "wall s"], rows))
+
+    rows = []
+    accuracy(1000 if quick else 2000, data, rows)
+    md.append("\n## Run time against error (protocol pfc, mu = 0.5)\n")
+    md.append(table(["dt / t_c", "force_tol", "phi", "steps", "wall s"], rows))
+
+    rows = []
+    scaling(data, rows, quick)
+    md.append("\n## Cost against N and size ratio (loose falling cloud, 1 thread, k_n = 1e3 N/m)\n")
+    md.append(table(["n", "d_max/d_min", "levels", "pairs", "ms/step", "ns per grain-step", "ms per list build"], rows))
+
+    rows = []
+    pack_timing(data, rows, [1000] if quick else [2000])
+    md.append("\n## fp.pack(FractalGradation(2.5, 1 mm, 8 mm), n) with its defaults\n")
+    md.append(table(["n", "wall s", "steps", "interior porosity (margin d_max)", "max overlap / d_min"], rows))
+
+    load = os.getloadavg()
+    md.append(f"\nLoad average during the run: {load[0]:.1f} (2 cores shared with other work), so absolute speeds are "
+              "lower bounds; the side-by-side rows ran back to back under the same load.\n")
+    data["loadavg"] = load
+    path = write_results("dem", data, "\n".join(md))
+    print(path.read_text())
+
+
+if __name__ == "__main__":
+    main()

@@ -43,6 +43,11 @@ def interior_porosity(p: Packing, margin):
     return p.porosity(p.interior(margin))
 
 
+def bed_porosity(p: Packing):
+    """Porosity of the whole bed, floor to the surface height (floor and surface layers included)."""
+    return p.porosity(((0.0, p.box[0]), (0.0, p.box[1]), (0.0, p.surface_height())))
+
+
 def run_ours(r, x, box, mu, local_damping=0.0, threads=None, safety=None, force_tol=1e-3):
     mat = dem.Material(friction=mu, restitution=0.5, local_damping=local_damping)
     kw = {} if safety is None else {"safety": safety}
@@ -101,16 +106,30 @@ def side_by_side(n, mus, workdir, rows, data):
 
 
 def threads_speed(n, data):
-    """Particle-steps per second on 1 and 2 threads over the same 2,000 steps of a settle."""
+    """Particle-steps per second on 1 and 2 threads over the same 500 steps of a settle."""
     r, x, box = mono_scene(n)
     out = {}
     for threads in (1, 2):
         sim = dem.Simulation(r, x, box=box, material=dem.Material(friction=0.5), threads=threads)
         sim.step(20)
         t0 = time.perf_counter()
-        sim.step(2000)
-        out[threads] = n * 2000 / (time.perf_counter() - t0)
+        sim.step(500)
+        out[threads] = n * 500 / (time.perf_counter() - t0)
     data["threads"] = {"n": n, "psteps_per_s": out}
+    return out
+
+
+def friction_skip(n, data):
+    """What skipping rotation and tangential history at mu = 0 buys: cost of a step, same cloud."""
+    r, x, box = mono_scene(n)
+    out = {}
+    for mu in (0.0, 0.5):
+        sim = dem.Simulation(r, x, box=box, material=dem.Material(friction=mu, local_damping=0.7), threads=1)
+        sim.step(3000)
+        t0 = time.perf_counter()
+        sim.step(500)
+        out[mu] = (time.perf_counter() - t0) / 500
+    data["friction_skip"] = {"n": n, "s_per_step": out}
     return out
 
 
@@ -119,9 +138,11 @@ def protocol_study(n, mus, data, rows):
     for mu in mus:
         _, p, wall = run_ours(r, x, box, mu, local_damping=0.7)
         phi = interior_porosity(p, 2 * D)
+        bed = bed_porosity(p)
         eq31 = float(fp.theory.phi1_from_friction(mu))
-        data["protocol_pfc"].append({"mu": mu, "n": n, "porosity": phi, "eq31": eq31, "wall_s": wall})
-        rows.append([mu, n, phi, eq31, phi - eq31, wall])
+        data["protocol_pfc"].append({"mu": mu, "n": n, "porosity_interior": phi, "porosity_bed": bed, "eq31": eq31,
+                                     "wall_s": wall})
+        rows.append([mu, n, phi, bed, eq31, phi - eq31, bed - eq31, wall])
 
 
 def scaling(data, rows, quick):
@@ -181,7 +202,7 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="smaller scenes (a smoke run, minutes)")
     args = parser.parse_args(argv)
     quick = args.quick
-    n_mono = 1000 if quick else 4000
+    n_mono = 1000 if quick else 2000
     data = {"side_by_side": [], "protocol_pfc": [], "scaling": [], "accuracy": [], "pack": []}
     md = []
 
@@ -201,13 +222,18 @@ def main(argv=None):
                      "LIGGGHTS p-steps/s (1 proc)"], rows))
 
     speed = threads_speed(n_mono, data)
-    md.append(f"\n## Threads\n\n{n_mono} grains, 2,000 steps of a settle: {speed[1]:.3g} particle-steps/s on 1 thread, "
+    md.append(f"\n## Threads\n\n{n_mono} grains, 500 steps of a settle: {speed[1]:.3g} particle-steps/s on 1 thread, "
               f"{speed[2]:.3g} on 2 (x{speed[2] / speed[1]:.2f}).\n")
+
+    skip = friction_skip(n_mono, data)
+    md.append(f"\nSkipping rotation and tangential springs at mu = 0: {skip[0.0] * 1e3:.3g} ms per step against "
+              f"{skip[0.5] * 1e3:.3g} ms at mu = 0.5 ({n_mono} grains, same cloud, after 3,000 steps).\n")
 
     rows = []
     protocol_study(n_mono, (0.0, 0.1, 0.3, 0.5, 0.7), data, rows)
     md.append("\n## Protocol \"pfc\" (local damping 0.7 + e = 0.5) against Eq. 31\n")
-    md.append(table(["mu", "n", "phi ours", "Eq. 31", "difference", "wall s"], rows))
+    md.append("Interior: 2 d from floor and surface; bed: floor to the surface height (floor and surface layers in).\n")
+    md.append(table(["mu", "n", "phi interior", "phi bed", "Eq. 31", "interior - Eq. 31", "bed - Eq. 31", "wall s"], rows))
 
     rows = []
     accuracy(1000 if quick else 2000, data, rows)

@@ -42,8 +42,9 @@ ENERGY_CHECK_STEPS = 500
 #: Default Verlet skin as a fraction of the smallest diameter.
 DEFAULT_SKIN = 0.25
 #: Below this many grains a step runs on one thread: starting a parallel loop costs 10-300 us
-#: (more on a loaded machine), more than the whole step of a small system.
-PARALLEL_MIN_GRAINS = 10000
+#: (the upper figure on this shared 2-core machine under load, where 2 threads ran a
+#: 4,000-grain step 10x slower than 1; benchmarks/results/dem.md), more than a small step.
+PARALLEL_MIN_GRAINS = 50000
 #: stiffness=None sets k_n so that the load p d_max^2 compresses a contact by this fraction of d_min.
 STIFFNESS_OVERLAP = 0.005
 

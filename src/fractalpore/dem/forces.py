@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .space import _separation
+from .space import _nearest_image
 
 __all__ = []
 
@@ -98,7 +98,9 @@ def _pair_forces(x, v, w, radii, mass, box, periodic, pi, pj, hist, kn, kt, zeta
     for k in prange(pi.shape[0]):
         i = pi[k]
         j = pj[k]
-        dx, dy, dz = _separation(x, i, j, box, periodic)
+        dx = _nearest_image(x[j, 0] - x[i, 0], box[0], periodic[0])
+        dy = _nearest_image(x[j, 1] - x[i, 1], box[1], periodic[1])
+        dz = _nearest_image(x[j, 2] - x[i, 2], box[2], periodic[2])
         d2 = dx * dx + dy * dy + dz * dz
         ri = radii[i]
         rj = radii[j]

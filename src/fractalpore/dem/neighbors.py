@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .space import _separation
+from .space import _nearest_image
 
 __all__ = ["NeighborList", "build_neighbor_list", "brute_force_pairs", "remap_history"]
 
@@ -196,7 +196,9 @@ def _search(x, radii, level, skin, box, periodic, lo, cell, ncell, start, order,
                             j = order[s]
                             if L == li and j <= i:
                                 continue
-                            dx, dy, dz = _separation(x, i, j, box, periodic)
+                            dx = _nearest_image(x[j, 0] - x[i, 0], box[0], periodic[0])
+                            dy = _nearest_image(x[j, 1] - x[i, 1], box[1], periodic[1])
+                            dz = _nearest_image(x[j, 2] - x[i, 2], box[2], periodic[2])
                             cut = radii[i] + radii[j] + skin
                             if dx * dx + dy * dy + dz * dz < cut * cut:
                                 if fill:

@@ -14,31 +14,20 @@ __all__ = []
 
 
 @njit(cache=True)
-def _separation(x, i, j, box, periodic):
-    """x[j] - x[i] as (dx, dy, dz), to the nearest periodic image on periodic axes.
+def _nearest_image(d, length, periodic):
+    """A separation d along one axis, taken to the nearest periodic image when ``periodic``.
 
-    Written with compares rather than ``d - L round(d / L)``: the division made the pair
-    kernel 2x slower (benchmarks/results/dem.md), and |d| < L holds for listed pairs.
+    Scalars only, on purpose: a numba call that passes arrays costs about 20 ns of reference
+    counting, more than the arithmetic (the contact search ran 3x slower with an array-taking
+    helper).  Compares rather than ``d - L round(d / L)``: the division cost as much again, and
+    |d| < L holds for every pair the kernels look at.
     """
-    dx = x[j, 0] - x[i, 0]
-    dy = x[j, 1] - x[i, 1]
-    dz = x[j, 2] - x[i, 2]
-    if periodic[0]:
-        if dx > 0.5 * box[0]:
-            dx -= box[0]
-        elif dx < -0.5 * box[0]:
-            dx += box[0]
-    if periodic[1]:
-        if dy > 0.5 * box[1]:
-            dy -= box[1]
-        elif dy < -0.5 * box[1]:
-            dy += box[1]
-    if periodic[2]:
-        if dz > 0.5 * box[2]:
-            dz -= box[2]
-        elif dz < -0.5 * box[2]:
-            dz += box[2]
-    return dx, dy, dz
+    if periodic:
+        if d > 0.5 * length:
+            return d - length
+        if d < -0.5 * length:
+            return d + length
+    return d
 
 
 @njit(cache=True)

@@ -244,6 +244,16 @@ def main(argv=None):
     scaling(data, rows, quick)
     md.append("\n## Cost against N and size ratio (loose falling cloud, 1 thread, k_n = 1e3 N/m)\n")
     md.append(table(["n", "d_max/d_min", "levels", "pairs", "ms/step", "ns per grain-step", "ms per list build"], rows))
+    sc = data["scaling"]
+    slopes = {}
+    for ratio in (1.0, 8.0):
+        pts = [(e["n"], e["s_per_step"]) for e in sc if abs(e["ratio"] - ratio) < 0.01]
+        if len(pts) > 1:
+            slopes[f"n, ratio {ratio:g}"] = float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0])
+    pts = [(e["ratio"], e["s_per_step"]) for e in sc if e["n"] == 10000]
+    slopes["ratio, n 10000"] = float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0])
+    data["scaling_slopes"] = slopes
+    md.append("\nLog-log slopes of the cost of a step: " + ", ".join(f"against {k}: {v:.2f}" for k, v in slopes.items()) + "\n")
 
     rows = []
     pack_timing(data, rows, [1000] if quick else [2000])

@@ -182,3 +182,15 @@ def test_scene_stiffness_keeps_the_floor_load_overlap_at_half_a_percent_of_d_min
     pressure = sim.mass.sum() * 9.81 / 64e-6
     assert_allclose(pressure * (2 * R) ** 2 / sim.stiffness, 0.005 * 2 * R, rtol=1e-12)
     assert fp.dem.Simulation  # exported
+
+
+def test_unstable_integration_is_stopped_by_a_guard_not_left_to_produce_garbage():
+    # bypass the dt check to make the integrator unstable on purpose: a resting column of
+    # touching grains with dt = 0.8 t_c (three times the stable limit) must be stopped
+    mat = dem.Material(stiffness=K, restitution=1.0, friction=0.0)
+    z = R + 2 * R * np.arange(6) * 0.999
+    x = np.stack([np.full(6, 5e-3), np.full(6, 5e-3), z], axis=1)
+    sim = dem.Simulation(np.full(6, R), x, box=(1e-2, 1e-2, 2e-2), material=mat)
+    sim.dt = 0.8 * sim.contact_time
+    with pytest.raises(dem.InstabilityError, match="step [0-9]+"):
+        sim.step(5000)

@@ -300,7 +300,8 @@ class Simulation:
         raise InstabilityError(
             f"overlap of {frac:.3g} of the smaller radius (limit {MAX_OVERLAP}) between {who} {where}; "
             f"likely cause: a stiffness too low for the load or the impact speed (k_n = {self.stiffness:.4g} N/m: "
-            "raise Material.stiffness, or insert the grains closer to the bed) or grains placed overlapping"
+            "raise Material.stiffness, or insert the grains closer to the bed), grains placed overlapping, or a "
+            f"time step too large (dt = {self.dt / self.contact_time:.3g} t_c; the stable limit is {STABLE_FRACTION:.2f} t_c)"
         )
 
     def _wall_overlaps(self) -> np.ndarray:

@@ -25,8 +25,9 @@ __all__ = ["contact_time", "STABLE_FRACTION", "DEFAULT_SAFETY"]
 
 #: Largest stable dt as a fraction of the shortest contact duration t_c (12 stiff contacts).
 STABLE_FRACTION = 2.0 / np.pi * np.sqrt(2.0 / 12.0)
-#: Default dt as a fraction of t_c (benchmarks/results/dem.md: the porosity moves by less than
-#: the seed-to-seed spread between this and t_c / 50).
+#: Default dt as a fraction of t_c.  Restitution is within 2 % of its set value only below
+#: t_c / 50; settling, where e matters little, is run at t_c / 10 (benchmarks/results/dem.md,
+#: "run time against error", measures the porosity at 0.05, 0.1 and 0.2).
 DEFAULT_SAFETY = 0.1
 
 

@@ -84,18 +84,19 @@ def _containment_table(t_max, classes):
 
 
 def neighbour_thresholds(T: np.ndarray) -> np.ndarray:
-    """NEED[u, k]: the smallest neighbour value k' whose ball contains B(c, T[k]) (u = class).
+    """NEED[k, u]: the smallest neighbour value k' whose ball contains B(c, T[k]) (u = class).
 
     ``T`` is the non-decreasing threshold table over k = 0..k_max (-1 where k paints nothing).
-    Entries that no value in the image reaches are k_max + 1.
+    Entries that no value in the image reaches are k_max + 1.  float32 like the k map (exact
+    below 2^24), one row of the three class thresholds per k.
     """
     k_max = T.shape[0] - 1
     t_max = int(max(T[-1], 0))
     M = _containment_table(t_max, _CLASS_VECTORS)
-    need = np.full((len(_CLASS_VECTORS), k_max + 1), k_max + 1, dtype=np.int64)
+    need = np.full((k_max + 1, len(_CLASS_VECTORS)), k_max + 1, dtype=np.float32)
     has_ball = T >= 0
     for u in range(len(_CLASS_VECTORS)):
-        need[u, has_ball] = np.searchsorted(T, M[u, T[has_ball]], side="left")
+        need[has_ball, u] = np.searchsorted(T, M[u, T[has_ball]], side="left")
     return need
 
 
@@ -308,8 +309,6 @@ def paint_largest_balls(k_map: np.ndarray, T: np.ndarray, V: np.ndarray, prune: 
     need = neighbour_thresholds(T)
     lengths = np.sqrt((_NEIGHBOURS[:, :3] ** 2).sum(axis=1).astype(np.float64))
     reach_of = np.sqrt(np.maximum(T, 0).astype(np.float64))
-    # float32 like k_map (exact below 2^24), one row of three thresholds per k
-    need = np.ascontiguousarray(need.T, dtype=np.float32)
     _mark_centres(k_map, T, V, need, _NEIGHBOURS, lengths, reach_of, prune, code, counts)
     offsets = np.zeros(nx + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])

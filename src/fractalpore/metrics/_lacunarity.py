@@ -200,18 +200,25 @@ def _gliding_moments(table, r, cuts, mask, chunks):
                 # box masses: the slices between consecutive cuts, each exact after the mask;
                 # views indexed by the loop counter (``running[k + c]`` would go through numba's
                 # negative-index check and turn the loops into gathers, 2x slower)
-                mass[:] = 0
-                for j in range(cuts.size - 1):
-                    top = running[cuts[j + 1] :]
-                    bottom = running[cuts[j] :]
-                    for k in range(qz):
-                        mass[k] += (top[k] - bottom[k]) & mask
                 s1 = 0
                 s2 = 0
-                for k in range(qz):
-                    m = np.int64(mass[k])
-                    s1 += m
-                    s2 += m * m
+                if cuts.size == 2:  # one slice (r <= 40 or the 32-bit table): no mass buffer
+                    top = running[r:]
+                    for k in range(qz):
+                        m = np.int64(np.int32((top[k] - running[k]) & mask))
+                        s1 += m
+                        s2 += m * m
+                else:
+                    mass[:] = 0
+                    for j in range(cuts.size - 1):
+                        top = running[cuts[j + 1] :]
+                        bottom = running[cuts[j] :]
+                        for k in range(qz):
+                            mass[k] += (top[k] - bottom[k]) & mask
+                    for k in range(qz):
+                        m = np.int64(mass[k])
+                        s1 += m
+                        s2 += m * m
                 hi1 += s1 >> 32
                 lo1 += s1 & 0xFFFFFFFF
                 hi2 += s2 >> 32

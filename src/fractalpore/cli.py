@@ -15,11 +15,12 @@ import numpy as np
 
 __all__ = ["main"]
 
-# The embedded default of the main job: an interior cube of 3 d_max (24 d_min) imaged at
-# 192^3, so d_min spans 8 voxels (about 4,300 grains).  --full is the paper's scale: 512^3
-# with d_min at 8 voxels, an interior of 8 d_max (about 51,000 grains).
-DEFAULT_SIZE = 3.0
-DEFAULT_VOXELS = 192
+# The embedded default of the main job: an interior cube of 2.5 d_max (20 d_min) imaged at
+# 160^3, so d_min spans 8 voxels (about 2,600 grains; the packing is most of the run time:
+# 4,300 grains at 3 d_max took 20 min on the loaded 2-core machine, docs/cli.md).  --full is
+# the paper's scale: 512^3 with d_min at 8 voxels, an interior of 8 d_max (about 51,000 grains).
+DEFAULT_SIZE = 2.5
+DEFAULT_VOXELS = 160
 FULL_SIZE = 8.0
 FULL_VOXELS = 512
 

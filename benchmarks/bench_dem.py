@@ -178,7 +178,12 @@ def accuracy(n, data, rows):
     r, x, box = mono_scene(n, seed=1)
     for safety in (0.05, 0.1, 0.2):
         for force_tol in (1e-2, 1e-3):
-            sim, p, wall = run_ours(r, x, box, 0.5, local_damping=0.7, safety=safety, force_tol=force_tol)
+            try:
+                sim, p, wall = run_ours(r, x, box, 0.5, local_damping=0.7, safety=safety, force_tol=force_tol)
+            except dem.NotSettledError as exc:  # a finding, not a crash: record it
+                data["accuracy"].append({"safety": safety, "force_tol": force_tol, "not_settled": str(exc)})
+                rows.append([safety, force_tol, "not settled", "max_steps", "-"])
+                continue
             phi = interior_porosity(p, 2 * D)
             data["accuracy"].append({"safety": safety, "force_tol": force_tol, "porosity": phi, "steps": sim.steps, "wall_s": wall})
             rows.append([safety, force_tol, phi, sim.steps, wall])

@@ -8,7 +8,8 @@ from fractalpore import swcc
 
 # PAPER Fig. 26: code 1092 and, one per other USDA texture, the sample with the most lab
 # drying points among the curves measured from psi = 0 to at least 1e4 cm with >= 10 points
-# (the seven textures with most such curves; ties by fewer points -> lower code).  The rule
+# (the seven textures with most such curves, ties alphabetical; equal point counts: the lowest
+# code).  The rule
 # is applied in benchmarks/bench_swcc.py; the test checks its result.
 FIGURE26 = (1092, 4680, 4650, 1091, 1090, 1180, 1134, 3120)
 

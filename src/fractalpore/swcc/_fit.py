@@ -309,8 +309,9 @@ def fit(psi, theta, model: str = "weibull", bounds: dict | None = None, *, start
     bounds : dict, optional
         ``{parameter: (low, high)}`` in the model's own parameters and units, replacing the
         defaults: theta_r in [0, min theta], theta_s in [max theta, 1], suction scales within
-        three decades of the measured suctions, exponents in [1e-3, 50] (Kosugi sigma in
-        [0.01, 20], van Genuchten n in (1, 50]), Assouline psi_L in [max psi, inf].  Equal
+        three decades of the measured suctions (Brooks-Corey psi_b at most the largest one),
+        exponents in [1e-3, 50] (Kosugi sigma in [0.01, 20], van Genuchten n in (1, 50]),
+        Assouline xi in [1e-300, 1e300] and psi_L in [max psi, inf].  Equal
         bounds hold a parameter fixed (e.g. ``{"theta_s": (phi, phi)}``).
     starts : int, optional
         How many converged local refinements to keep the best of.  They start from the best

@@ -10,16 +10,12 @@ the user's unit (SI in the DEM); every random step takes ``seed``.
 """
 
 from ._version import __version__
-from . import io, metrics, theory
-from . import swcc
-from . import fractals
-from . import fit
+from . import analysis, dem, fit, fractals, io, metrics, study, swcc, theory
 from ._fitting import FitError
 from .grains import FractalGradation, Groups
+from .pack import pack
 from .packing import Packing
 from .voxel import voxelize
-from . import dem
-from .pack import pack
 
 __all__ = [
     "__version__",
@@ -27,13 +23,15 @@ __all__ = [
     "FractalGradation",
     "Groups",
     "Packing",
+    "pack",
     "voxelize",
+    "analysis",
+    "dem",
+    "fit",
+    "fractals",
     "io",
     "metrics",
-    "theory",
+    "study",
     "swcc",
-    "fractals",
-    "fit",
-    "dem",
-    "pack",
+    "theory",
 ]

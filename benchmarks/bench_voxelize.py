@@ -5,8 +5,8 @@ stratified), placed uniformly in a 512^3 box; the kernel's work does not depend 
 spheres overlap, so this is the same work as a dense packing.  Compared in the same run with a
 plain numba sphere-stamping kernel (loop over each sphere's bounding box, test every voxel).
 
-Accuracy: a settled DEM packing (fp.pack) imaged at 64^3..512^3 in its interior region; the
-error is |image porosity - exact porosity of the same region| (Packing.porosity, closed form).
+Accuracy: a settled DEM packing (fp.pack) imaged at 64..512 voxels across its interior region;
+the error is image porosity - exact porosity of the same region (Packing.porosity, closed form).
 
     python -m benchmarks.bench_voxelize [--quick]
 """
@@ -65,24 +65,36 @@ def speed(n_spheres: int, size: int, repeats: int) -> dict:
     }
 
 
-def accuracy(n_grains: int, sizes: list[int]) -> dict:
-    g = fp.FractalGradation(2.5, 1.0, 8.0)
-    packing = fp.pack(g, n=n_grains, seed=0)
-    region = packing.interior(2 * g.d_max)
-    extent = region[:, 1] - region[:, 0]
-    exact = packing.porosity(region)
+def accuracy(sizes: list[int], n_grains: int) -> dict:
+    """Image porosity of a settled fractal bed's interior against the exact porosity, per resolution.
+
+    The packing (D = 2.5, A = 8, mu = 0.5, fp.pack defaults, an interior of 3 d_max) is made
+    once and kept in benchmarks/_work/ (the DEM, not the voxelizer, is the cost).
+    """
+    from pathlib import Path
+
+    cache = Path(__file__).resolve().parent / "_work" / f"voxelize_packing_{n_grains}.h5"
+    if cache.exists():
+        packing = fp.Packing.load(cache)
+    else:
+        g = fp.FractalGradation(2.5, 1e-4, 8e-4)
+        packing = fp.pack(g, n=n_grains, friction=0.5, seed=0, width=3 * g.d_max, progress=False)
+        cache.parent.mkdir(exist_ok=True)
+        packing.save(cache)
+    d_min, d_max = packing.meta["gradation"]["d_min"], packing.meta["gradation"]["d_max"]
+    region = packing.interior(2 * d_max)
+    edge = region[0, 1] - region[0, 0]
     rows = []
     for n in sizes:
-        # cubic voxels: n voxels along the longest side of the region
-        h = extent.max() / n
-        shape = tuple(max(1, int(round(e / h))) for e in extent)
+        h = edge / n
+        shape = tuple(max(1, int(np.floor((hi - lo) / h + 1e-9))) for lo, hi in region)
         reg = region.copy()
         reg[:, 1] = reg[:, 0] + np.asarray(shape) * h
-        exact_n = packing.porosity(reg)
+        exact = packing.porosity(reg)
         t, _ = median_time(lambda: fp.voxelize(packing, shape, region=reg), repeats=3)
         phi = fp.metrics.porosity(fp.voxelize(packing, shape, region=reg))
-        rows.append({"n": n, "shape": shape, "d_min_voxels": g.d_min / h, "time_s": t, "image": phi, "exact": exact_n, "error": phi - exact_n})
-    return {"n_grains": packing.n, "exact_interior_porosity": exact, "rows": rows}
+        rows.append({"n": n, "shape": shape, "d_min_voxels": d_min / h, "time_s": t, "image": phi, "exact": exact, "error": phi - exact})
+    return {"n_grains": packing.n, "rows": rows}
 
 
 def main(argv=None):
@@ -91,7 +103,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     size, n_spheres, repeats = (128, 720, 3) if args.quick else (512, 46000, 5)
     sp = speed(n_spheres, size, repeats)
-    acc = accuracy(2000 if args.quick else 20000, [64, 128] if args.quick else [64, 128, 256, 384, 512])
+    acc = accuracy([64, 128] if args.quick else [64, 128, 256, 384, 512], n_grains=1500 if args.quick else 4308)
     md = [
         f"## Speed: {sp['n_spheres']} spheres (radii 4-20 voxels) into {size}^3",
         "",
@@ -106,10 +118,10 @@ def main(argv=None):
         "",
         f"Speed-up over the plain kernel: {sp['plain_numba_s'] / sp['ours_s']:.1f}x; images identical: {sp['identical_images']}.",
         "",
-        f"## Image porosity against resolution ({acc['n_grains']} grains, D = 2.5, A = 8, fp.pack defaults, interior region)",
+        f"## Image porosity against resolution ({acc['n_grains']} grains, D = 2.5, A = 8, mu = 0.5, fp.pack defaults; interior 2 d_max from floor and surface)",
         "",
         table(
-            ["voxels on the long side", "shape", "d_min in voxels", "voxelize time (s)", "image porosity", "exact porosity", "error"],
+            ["voxels along x and y", "shape", "d_min in voxels", "voxelize time (s)", "image porosity", "exact porosity", "error"],
             [[r["n"], "x".join(map(str, r["shape"])), r["d_min_voxels"], r["time_s"], r["image"], r["exact"], r["error"]] for r in acc["rows"]],
         ),
     ]

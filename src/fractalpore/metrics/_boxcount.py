@@ -165,8 +165,8 @@ def _or_reduce(a, f):
 
     Edge boxes take the cells that exist.  One pass over ``a`` with z innermost: every x-y
     column of a box is OR-ed into a z row, then the row is reduced f cells at a time.  Built
-    from the previous level, all powers of two 1..256 take 0.07 s at 512^3 on 2 cores, against
-    3.6 s for numpy reductions of the image at each size and 3.2 s for PoreSpy's boxcount
+    from the previous level, all powers of two 1..256 take 0.06 s at 512^3 on 2 cores, against
+    2.2 s for numpy reductions of the image at each size and 1.7 s for PoreSpy's boxcount
     (benchmarks/results/fractal_metrics.md).
     """
     mx, my, mz = a.shape

@@ -161,8 +161,8 @@ def _gliding_moments(table, r, cuts, mask, chunks):
     ``mask`` per slice, exact because every slice mass lies in [0, mask].  Per position that
     is four table loads and one running-sum update in 16-bit vector lanes (r <= 72), with no
     int64 summed-volume table (1 GiB at 512^3) and no 8-corner lookups:
-    r = 2, 3, ..., 64 at 512^3 take 4.7 s on the 2 shared cores of the benchmark machine (load
-    average 3.5), where a numpy summed-volume table takes 4.3 s per size
+    r = 2, 3, ..., 64 at 512^3 take 3.1 s on 2 cores, where a numpy summed-volume table takes
+    2.8 s per size
     (benchmarks/results/fractal_metrics.md).
     """
     nx1, ny, nz1 = table.shape

@@ -225,8 +225,8 @@ def _face_codes(row_start, z0, z1, nx, ny, nz):
 
     Labelling runs instead of voxels keeps the union-find to a few runs per row (3.7 million
     runs at 512^3 against 59 million pore voxels) and needs no int32 label image (0.5 GiB):
-    the whole succolarity in six directions takes 0.5 s at 512^3 on 2 cores, where a flood
-    from one face takes 7.0 s with scipy.ndimage.label, 4.5 s with PoreSpy and 4.4 s with cc3d
+    the whole succolarity in six directions takes 0.29 s at 512^3 on 2 cores, where a flood
+    from one face takes 2.6 s with scipy.ndimage.label, 1.2 s with PoreSpy and 3.0 s with cc3d
     (benchmarks/results/fractal_metrics.md).
     """
     n = z0.size

@@ -42,7 +42,9 @@ def collect() -> Path:
     for topic in topics():
         md = RESULTS / f"{topic}.md"
         if md.exists():
-            parts += [md.read_text().replace("\n# ", "\n## ", 1).replace("# ", "## ", 1), ""]
+            # one level down, so that each topic is a section of RESULTS.md
+            text = "\n".join("#" + line if line.startswith("#") else line for line in md.read_text().splitlines())
+            parts += [text, ""]
         else:
             parts += [f"## {topic}", "", "not run yet", ""]
     path = HERE / "RESULTS.md"

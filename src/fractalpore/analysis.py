@@ -228,7 +228,14 @@ def run_material(
     t0 = time.perf_counter()
     packing = pack(g, n=n, friction=friction, seed=seed, width=width, progress=progress)
     timings["pack"] = time.perf_counter() - t0
-    region = packing.interior(margin)
+    try:
+        region = packing.interior(margin)
+    except ValueError:
+        raise ValueError(
+            f"the bed of n = {n} grains is only {packing.surface_height() / g.d_max:.2f} d_max high: "
+            f"imaging it 2 d_max away from floor and surface needs more than 4 d_max; "
+            f"give more grains `n` or leave it to the default"
+        ) from None
     h = width / voxels
     shape = tuple(max(1, int(np.floor((hi - lo) / h + 1e-9))) for lo, hi in region)
     region[:, 1] = region[:, 0] + np.asarray(shape) * h  # whole cubic voxels

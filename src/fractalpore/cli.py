@@ -134,7 +134,8 @@ def _cmd_run(args) -> int:
         }
         _write_report(folder, summary, result.analysis, result.image, title=f"fractalpore run: D = {args.D}, A = {args.A}, mu = {args.friction}",
                       extra_rows=[("exact porosity of the imaged region", f"{result.exact_porosity:.4f}", "from sphere geometry"),
-                                  ("grains", str(result.packing.n), "")])
+                                  ("grains", str(result.packing.n), ""),
+                                  *_paper_laws(args.D, args.friction, result.exact_porosity, result.analysis)])
     print(f"fractalpore run: {result.packing.n} grains packed, {'x'.join(map(str, result.image.shape))} image analysed "
                f"in {time.perf_counter() - t0:.0f} s; porosity {result.analysis.porosity:.4f}; report in {out}/report.html")
     return 0
@@ -162,6 +163,19 @@ def _cmd_analyze(args) -> int:
         _write_report(folder, summary, analysis, im, title=f"fractalpore analyze: {args.image.name}", extra_rows=[])
     print(f"fractalpore analyze: {'x'.join(map(str, im.shape))} image, porosity {analysis.porosity:.4f}; report in {out}/report.html")
     return 0
+
+
+def _paper_laws(D: float, friction: float, porosity: float, analysis) -> list[tuple[str, str, str]]:
+    """The study's laws with printed coefficients, for the same D, friction and porosity."""
+    from .theory import phi1_from_friction
+
+    d_bc_paper = 2.729 + 0.3049 * D * porosity**2
+    return [
+        ("Eq. 31: monodisperse porosity at this friction", f"{phi1_from_friction(friction):.4f}",
+         "the study's fit; the fractal bed should be denser"),
+        ("Eq. 34: D_bc = 2.729 + 0.3049 D phi^2", f"{d_bc_paper:.4f}",
+         f"measured {analysis.box_counting.dimension:.4f} (our sizes, voxel scale)"),
+    ]
 
 
 def _write_report(folder: Path, summary: dict, analysis, im: np.ndarray, title: str, extra_rows: list) -> None:

@@ -100,11 +100,8 @@ def main(argv=None) -> int:
 def _out_folder(args) -> Path:
     from .report import free_folder_name
 
-    if args.out is not None:
-        if args.out.exists():
-            raise FileExistsError(f"--out: the folder {args.out} already exists; reports are never overwritten")
-        return args.out
-    return free_folder_name(Path("fractalpore-report"))
+    # an existing --out is refused by report_folder before any work is done
+    return args.out if args.out is not None else free_folder_name(Path("fractalpore-report"))
 
 
 def _cmd_run(args) -> int:

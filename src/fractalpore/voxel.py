@@ -35,7 +35,7 @@ def voxelize(packing: Packing, shape, region=None, supersample: int = 1) -> np.n
         times the work.  Odd values only, so that there are no ties.  For porosity the
         default is the better choice: centre sampling is an unbiased estimate of the solid
         volume, while the majority vote erodes convex grains (measured: +0.002 to +0.02 on the
-        porosity of spheres 1.5 to 6 voxels in radius; benchmarks/results/voxelize.md).
+        porosity of spheres 0.5 to 6 voxels in radius; docs/design.md).
 
     Returns
     -------

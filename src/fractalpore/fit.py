@@ -80,7 +80,8 @@ def weibull(r, F) -> WeibullFit:
         Fewer than three distinct radii, fewer than two points with 0 < F < 1 (no curve to
         fit), radii not increasing or F decreasing, values out of range.
     FitError
-        The least-squares solver did not converge.
+        The least-squares solver did not converge, or ran to a bound of eta (1e6 r_max) or lam
+        (1e-6): a curve that does not rise with r between 0 and 1 determines neither.
 
     Notes
     -----
@@ -119,9 +120,12 @@ def weibull(r, F) -> WeibullFit:
     x = np.log(r[inner])
     y = np.log(-np.log1p(-F[inner]))
     slope, intercept = np.polyfit(x, y, 1)
-    lam0 = slope if slope > 0 else 1.0
-    eta0 = float(np.exp(-intercept / slope)) if slope > 0 else float(np.median(r[inner]))
-    eta0 = min(max(eta0, r[inner].min() * 1e-3), r.max() * 1e3)
+    # a flat or falling plot (round-off can make a flat one's slope 1e-17) gives no start: lam = 1
+    # then, and ln eta is clipped before exp, so a near-zero slope cannot overflow it
+    rising = slope > 1e-3
+    lam0 = slope if rising else 1.0
+    log_eta0 = -intercept / slope if rising else float(np.log(np.median(r[inner])))
+    eta0 = float(np.exp(np.clip(log_eta0, np.log(r[inner].min() * 1e-3), np.log(r.max() * 1e3))))
 
     def residual(p):
         return _weibull_cdf(r, p[0], p[1]) - F
@@ -135,12 +139,29 @@ def weibull(r, F) -> WeibullFit:
         e = np.exp(-zl)
         return np.column_stack([-e * zl * lam / eta, e * zl * logz])
 
-    sol = least_squares(
-        residual, x0=[eta0, lam0], jac=jacobian, bounds=([1e-300, 1e-6], [np.inf, np.inf]),
-        x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000,
-    )
+    if np.ptp(F[inner]) == 0.0:
+        raise FitError(
+            "F takes one value at every point with 0 < F < 1 (a flat curve): the Weibull fit runs to "
+            "lam -> 0, eta -> inf, so eta and lam are undetermined"
+        )
+    # on a nearly flat curve scipy's trust-region step can overflow; the result is checked below
+    with np.errstate(all="ignore"):
+        try:
+            sol = least_squares(
+                residual, x0=[eta0, lam0], jac=jacobian, bounds=([1e-300, 1e-6], [1e6 * r.max(), np.inf]),
+                x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000,
+            )
+        except ValueError as err:  # scipy's own check of a step that overflowed to inf or NaN
+            raise FitError(f"the Weibull fit diverged ({err}); check that F is a cumulative curve") from None
     if not sol.success or not np.all(np.isfinite(sol.x)):
         raise FitError(f"the Weibull fit did not converge ({sol.message}); check that F is a cumulative curve")
+    if np.any(sol.active_mask != 0):
+        # a curve that does not rise between 0 and 1 sends the fit to lam -> 0, eta -> inf (a
+        # constant F); eta is bounded at 1e6 r_max, where F(r_max) < 1 - exp(-1e-6^lam)
+        raise FitError(
+            f"the Weibull fit ran to a bound (eta = {sol.x[0]:.3g}, lam = {sol.x[1]:.3g}): F does not rise "
+            "with r between 0 and 1 (a flat curve), so eta and lam are undetermined"
+        )
     eta, lam = (float(v) for v in sol.x)
     fitted = _weibull_cdf(r, eta, lam)
     res = fitted - F
@@ -303,18 +324,23 @@ def empirical_relations(table: Mapping, through_origin: bool = False) -> Empiric
 def _fit_line(equation: str, target: str, text: str, x: np.ndarray, y: np.ndarray, through_origin: bool) -> EmpiricalLaw:
     if np.ptp(x) <= 1e-12 * max(float(np.max(np.abs(x))), 1.0):
         raise FitError(f"{equation}: the regressor {text} takes a single value over the table; its slope is undetermined")
+    # fitted on x and y divided by their largest magnitudes: the sums of squares of values near
+    # 1e200 would overflow, and R^2 does not change under scaling
+    sx = max(float(np.max(np.abs(x))), np.finfo(float).tiny)
+    sy = max(float(np.max(np.abs(y))), np.finfo(float).tiny)
+    u, v = x / sx, y / sy
     if through_origin:
-        a, b = 0.0, float(x @ y / (x @ x))
+        a, b = 0.0, float(u @ v / (u @ u))
     else:
-        b, a = (float(v) for v in np.polyfit(x, y, 1))
-    fitted = a + b * x
+        b, a = (float(c) for c in np.polyfit(u, v, 1))
+    fitted = a + b * u
     return EmpiricalLaw(
         equation=equation,
         target=target,
         regressor=text,
-        intercept=a,
-        slope=b,
-        r2=r_squared(y, fitted),
-        rmse=float(np.sqrt(np.mean((y - fitted) ** 2))),
+        intercept=a * sy,
+        slope=b * sy / sx,
+        r2=r_squared(v, fitted),
+        rmse=float(np.sqrt(np.mean((v - fitted) ** 2))) * sy,
         n=int(x.size),
     )

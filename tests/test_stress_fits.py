@@ -1,0 +1,258 @@
+"""Stress tests of every fit: flat, noisy, two-point and NaN-holding data.
+
+Each fit must give the right answer, a ValueError naming the bad argument, or a FitError
+saying why the data cannot determine the parameters; never NaN parameters, never a scipy
+error that names none of the user's arguments.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from fractalpore import FitError, fit, swcc, theory
+
+R = np.linspace(0.5, 10.0, 30)
+WEIBULL_F = -np.expm1(-((R / 3.0) ** 2.5))
+PSI = np.array([0, 10, 30, 100, 300, 1000, 3000, 15000.0])
+THETA = swcc.weibull(PSI, 0.05, 0.42, a=120.0, lam=0.9)
+
+
+def _all_finite(obj) -> bool:
+    values = [v for v in obj.to_dict().values() if isinstance(v, (int, float))]
+    if hasattr(obj, "params"):
+        values += [v for v in obj.params.values() if not np.isinf(v)]  # Assouline's psi_L may be inf
+    return bool(np.all(np.isfinite(values)))
+
+
+# ------------------------------------------------------------------ Weibull (Eq. 44)
+@pytest.mark.parametrize("level", [0.2, 0.5, 0.9])
+def test_weibull_flat_curve_between_0_and_1_is_a_fit_error(level):
+    # F constant in (0, 1) is reached only in the limit lam -> 0, eta -> inf
+    with pytest.raises(FitError, match="flat curve"):
+        fit.weibull(R, np.full_like(R, level))
+
+
+def test_weibull_flat_three_point_curve_is_a_fit_error():
+    with pytest.raises(FitError, match="flat curve"):
+        fit.weibull([1.0, 2.0, 3.0], [0.5, 0.5, 0.5])
+
+
+@pytest.mark.parametrize("level", [0.2, 0.5, 0.9])
+def test_weibull_nearly_flat_curve_is_a_fit_error_not_a_scipy_error(level):
+    F = level + 1e-9 * np.linspace(0.0, 1.0, R.size)
+    with pytest.raises(FitError, match="Weibull fit"):
+        fit.weibull(R, F)
+
+
+@pytest.mark.parametrize("level", [0.0, 1.0])
+def test_weibull_curve_flat_at_0_or_1_has_nothing_to_fit(level):
+    with pytest.raises(ValueError, match="0 < F < 1"):
+        fit.weibull(R, np.full_like(R, level))
+
+
+def test_weibull_step_curve_has_nothing_to_fit():
+    with pytest.raises(ValueError, match="0 < F < 1"):
+        fit.weibull(R, (R > 5).astype(float))
+
+
+def test_weibull_two_points_cannot_fit_two_parameters_with_r2():
+    with pytest.raises(ValueError, match="three distinct radii"):
+        fit.weibull([1.0, 2.0], [0.3, 0.7])
+
+
+@pytest.mark.parametrize("where", ["r", "F"])
+def test_weibull_nan_is_refused_by_name(where):
+    r, F = R.copy(), WEIBULL_F.copy()
+    (r if where == "r" else F)[4] = np.nan
+    with pytest.raises(ValueError, match=f"`{where}` must contain only finite"):
+        fit.weibull(r, F)
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1.0, 1e12])
+def test_weibull_recovers_parameters_at_any_length_scale(scale):
+    w = fit.weibull(R * scale, WEIBULL_F)
+    assert_allclose([w.eta / scale, w.lam], [3.0, 2.5], rtol=1e-9)
+
+
+def test_weibull_noisy_curve_gives_finite_parameters_near_the_truth():
+    rng = np.random.default_rng(7)
+    F = np.maximum.accumulate(np.clip(WEIBULL_F + rng.normal(0, 0.03, R.size), 0, 1))
+    w = fit.weibull(R, F)
+    assert _all_finite(w)
+    assert_allclose([w.eta, w.lam], [3.0, 2.5], rtol=0.15)
+    assert 0.98 < w.r2 <= 1.0
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    eta=st.floats(0.05, 50.0),
+    lam=st.floats(0.3, 8.0),
+    n=st.integers(5, 60),
+    noise=st.floats(0.0, 0.02),
+    seed=st.integers(0, 2**31),
+)
+def test_weibull_random_valid_curves_fit_or_refuse_clearly(eta, lam, n, noise, seed):
+    rng = np.random.default_rng(seed)
+    r = np.sort(rng.uniform(0.01, 20.0, n))
+    F = np.clip(-np.expm1(-((r / eta) ** lam)) + rng.normal(0, noise, n), 0, 1)
+    F = np.maximum.accumulate(F)
+    try:
+        w = fit.weibull(r, F)
+    except (ValueError, FitError) as err:
+        assert "F" in str(err) or "`r`" in str(err)
+        return
+    assert _all_finite(w)
+    assert w.eta > 0 and w.lam > 0 and w.r2 <= 1.0
+    if noise == 0.0 and np.count_nonzero((F > 1e-6) & (F < 1 - 1e-6)) >= 4:
+        assert_allclose([w.eta, w.lam], [eta, lam], rtol=1e-4)
+
+
+# ------------------------------------------------------------------ empirical relations
+def test_empirical_relations_flat_regressor_is_a_fit_error():
+    table = {"D": [2.1, 2.3, 2.5], "porosity": [0.4, 0.4, 0.4], "succolarity": [0.3, 0.32, 0.31]}
+    with pytest.raises(FitError, match="single value"):
+        fit.empirical_relations(table)
+
+
+def test_empirical_relations_flat_target_gives_zero_slope():
+    table = {"D": [2.1, 2.3, 2.5], "porosity": [0.4, 0.38, 0.36], "succolarity": [0.3, 0.3, 0.3]}
+    law = fit.empirical_relations(table).succolarity
+    assert_allclose([law.slope, law.intercept, law.rmse], [0.0, 0.3, 0.0], atol=1e-12)
+    assert np.isfinite(law.r2)
+
+
+def test_empirical_relations_two_rows_are_refused():
+    with pytest.raises(ValueError, match="at least three rows"):
+        fit.empirical_relations({"D": [2.1, 2.3], "porosity": [0.4, 0.38], "succolarity": [0.3, 0.3]})
+
+
+def test_empirical_relations_nan_is_refused_by_column():
+    with pytest.raises(ValueError, match=r"table\['porosity'\]"):
+        fit.empirical_relations({"D": [2.1, 2.3, 2.5], "porosity": [0.4, np.nan, 0.36], "succolarity": [0.3] * 3})
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1.0, 1e300])
+def test_empirical_relations_are_exact_at_extreme_magnitudes(scale):
+    # sums of squares of 1e300 overflow; the fit scales x and y first
+    phi = np.array([0.4, 0.38, 0.36, 0.31])
+    D = np.array([2.1, 2.3, 2.5, 2.7])
+    eta = scale * (2.0 - 3.0 * phi / D)
+    law = fit.empirical_relations({"D": D, "porosity": phi, "eta": eta}).eta
+    assert_allclose([law.intercept / scale, law.slope / scale], [2.0, -3.0], rtol=1e-10)
+    assert_allclose(law.r2, 1.0, rtol=1e-12)
+
+
+def test_empirical_relations_noisy_table_gives_finite_laws():
+    rng = np.random.default_rng(3)
+    D = np.linspace(2.1, 2.9, 20)
+    table = {"D": D, "porosity": 0.4 + rng.normal(0, 0.02, 20), "eta": rng.random(20), "lam": 1 + rng.random(20)}
+    rel = fit.empirical_relations(table)
+    for law in (rel.eta, rel.lam):
+        assert _all_finite(law) and law.r2 <= 1.0
+
+
+# ------------------------------------------------------------------ porosity law (Eq. 30)
+def test_porosity_law_flat_porosity_gives_beta_zero():
+    res = theory.fit_porosity_law([2.1, 2.3, 2.5], 8.0, [0.4, 0.4, 0.4])
+    assert_allclose([res.phi1, res.beta], [0.4, 0.0], atol=1e-12)
+
+
+@pytest.mark.xfail(strict=True, reason="_fitting.r_squared: SS_tot of a flat y is round-off (1e-33), not 0, so R^2 = -11")
+def test_porosity_law_flat_porosity_reproduced_exactly_has_r2_one():
+    assert theory.fit_porosity_law([2.1, 2.3, 2.5], 8.0, [0.4, 0.4, 0.4]).r2 == 1.0
+
+
+def test_porosity_law_two_packings_are_fitted_exactly():
+    res = theory.fit_porosity_law([2.1, 2.5], 8.0, [0.40, 0.38])
+    assert_allclose(res.predict(np.array([2.1, 2.5]), 8.0), [0.40, 0.38], rtol=1e-12)
+
+
+def test_porosity_law_one_packing_is_refused():
+    with pytest.raises(ValueError, match="at least two packings"):
+        theory.fit_porosity_law([2.1], 8.0, [0.4])
+
+
+@pytest.mark.parametrize("which", ["D", "phi"])
+def test_porosity_law_nan_is_refused_by_name(which):
+    D, phi = [2.1, 2.3, 2.5], [0.4, 0.39, 0.38]
+    (D if which == "D" else phi)[1] = np.nan
+    with pytest.raises(ValueError, match=f"`{which}` must contain only finite"):
+        theory.fit_porosity_law(D, 8.0, phi)
+
+
+def test_porosity_law_without_spread_in_the_regressor_is_refused():
+    with pytest.raises(ValueError, match="beta cannot be determined"):
+        theory.fit_porosity_law([2.5, 2.5, 2.5], 8.0, [0.4, 0.39, 0.41])
+    with pytest.raises(ValueError, match="beta cannot be determined"):
+        theory.fit_porosity_law([2.1, 2.3, 2.5], 1.0, [0.4, 0.39, 0.41])
+
+
+def test_porosity_law_noisy_data_gives_finite_fit():
+    rng = np.random.default_rng(1)
+    D = np.linspace(2.1, 2.9, 20)
+    phi = theory.fractal_porosity(D, 8.0, 0.42, -0.06) + rng.normal(0, 0.01, D.size)
+    res = theory.fit_porosity_law(D, 8.0, phi)
+    assert _all_finite(res) and 0 < res.phi1 < 1
+    assert_allclose([res.phi1, res.beta], [0.42, -0.06], rtol=0.3)
+
+
+# ------------------------------------------------------------------ SWCC models
+@pytest.mark.parametrize("model", swcc.MODELS)
+def test_swcc_flat_curve_is_reproduced(model):
+    f = swcc.fit(PSI, np.full(PSI.size, 0.3), model)
+    assert _all_finite(f) and 0.0 <= f.r2 <= 1.0
+    assert_allclose(f.predict(PSI), 0.3, atol=1e-8)
+
+
+@pytest.mark.parametrize("model", swcc.MODELS)
+def test_swcc_noisy_curve_gives_a_finite_fit(model):
+    rng = np.random.default_rng(11)
+    f = swcc.fit(PSI, np.clip(THETA + rng.normal(0, 0.02, PSI.size), 0, 1), model)
+    assert _all_finite(f)
+    assert 0.8 < f.r2 <= 1.0
+
+
+@pytest.mark.parametrize("model", swcc.MODELS)
+def test_swcc_two_points_are_refused_for_four_free_parameters(model):
+    with pytest.raises(ValueError, match="at least as many points as free parameters"):
+        swcc.fit(PSI[[2, 5]], THETA[[2, 5]], model)
+
+
+@pytest.mark.parametrize("model", ["weibull", "van_genuchten", "brooks_corey", "kosugi"])
+def test_swcc_two_points_fit_exactly_with_theta_r_and_theta_s_held(model):
+    bounds = {"theta_r": (0.0, 0.0), "theta_s": (0.42, 0.42)}
+    f = swcc.fit(PSI[[2, 5]], THETA[[2, 5]], model, bounds=bounds)
+    assert_allclose(f.predict(PSI[[2, 5]]), THETA[[2, 5]], atol=1e-7)
+
+
+@pytest.mark.parametrize("model", swcc.MODELS)
+@pytest.mark.parametrize("where", ["psi", "theta"])
+def test_swcc_nan_is_refused_by_name(model, where):
+    psi, theta = PSI.copy(), THETA.copy()
+    (psi if where == "psi" else theta)[3] = np.nan
+    with pytest.raises(ValueError, match=f"`{where}` must contain only finite"):
+        swcc.fit(psi, theta, model)
+
+
+def test_swcc_only_saturation_points_are_refused():
+    with pytest.raises(ValueError, match="at least one positive suction"):
+        swcc.fit(np.zeros(5), np.full(5, 0.3))
+
+
+@pytest.mark.parametrize("model", swcc.MODELS)
+def test_swcc_dry_curve_is_reproduced(model):
+    f = swcc.fit(PSI, np.zeros(PSI.size), model)
+    assert _all_finite(f)
+    assert_allclose(f.predict(PSI), 0.0, atol=1e-8)
+
+
+def test_swcc_fits_raise_no_numerical_warning_on_degenerate_data():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        for model in swcc.MODELS:
+            swcc.fit(PSI, np.full(PSI.size, 0.3), model)
+            swcc.fit(np.full(6, 100.0), np.linspace(0.1, 0.3, 6), model)

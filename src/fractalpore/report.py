@@ -2,6 +2,9 @@
 
 The folder is built in a temporary sibling folder and renamed into place only when complete,
 so a failure never leaves a partial report behind and never touches an existing one.
+summary.json follows a schema per command (:data:`SUMMARY_SCHEMAS`, checked by
+:func:`check_summary` before it is written); :func:`paper_laws` puts the study's laws beside
+the measured values.
 """
 
 from __future__ import annotations
@@ -17,7 +20,17 @@ from typing import Iterator
 
 import numpy as np
 
-__all__ = ["report_folder", "write_summary", "write_html", "free_folder_name"]
+__all__ = [
+    "report_folder",
+    "write_summary",
+    "write_html",
+    "free_folder_name",
+    "check_writable_parent",
+    "check_summary",
+    "SUMMARY_SCHEMAS",
+    "paper_laws",
+    "law_rows",
+]
 
 
 def free_folder_name(base: Path) -> Path:
@@ -29,6 +42,23 @@ def free_folder_name(base: Path) -> Path:
     while (candidate := base.with_name(f"{base.name}-{k}")).exists():
         k += 1
     return candidate
+
+
+def check_writable_parent(path: Path) -> Path:
+    """Create the folder that will hold ``path`` (like ``mkdir -p``) and check it can be written; return it.
+
+    Raises
+    ------
+    FileExistsError, NotADirectoryError
+        If a file stands where a folder of the path should be.
+    PermissionError
+        If the folder cannot be written.
+    """
+    parent = Path(path).parent if str(Path(path).parent) else Path(".")
+    parent.mkdir(parents=True, exist_ok=True)
+    if not os.access(parent, os.W_OK):
+        raise PermissionError(f"cannot write in {parent}")
+    return parent
 
 
 @contextlib.contextmanager
@@ -45,10 +75,7 @@ def report_folder(out: Path) -> Iterator[Path]:
     out = Path(out)
     if out.exists():
         raise FileExistsError(f"the output folder {out} already exists; choose another --out")
-    parent = out.parent if str(out.parent) else Path(".")
-    parent.mkdir(parents=True, exist_ok=True)
-    if not os.access(parent, os.W_OK):
-        raise PermissionError(f"cannot write in {parent}")
+    parent = check_writable_parent(out)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=parent))
     try:
         yield tmp
@@ -78,16 +105,126 @@ def _jsonable(value):
 
 
 def write_summary(folder: Path, summary: dict) -> Path:
-    """Write summary.json (strict JSON: a NaN or inf anywhere is an error, not a silent null)."""
+    """Write summary.json: strict JSON (a NaN or inf anywhere is an error, not a silent null), checked against its schema.
+
+    Raises
+    ------
+    ValueError
+        A number is not finite.
+    RuntimeError
+        The summary does not follow :data:`SUMMARY_SCHEMAS` (a bug of the command, not of its input).
+    """
+    data = _jsonable(summary)
+    problems = check_summary(data)
+    if problems:
+        raise RuntimeError("summary.json does not follow its schema: " + "; ".join(problems))
     path = Path(folder) / "summary.json"
-    path.write_text(json.dumps(_jsonable(summary), indent=2, allow_nan=False) + "\n")
+    path.write_text(json.dumps(data, indent=2, allow_nan=False) + "\n")
     return path
 
 
-def write_html(folder: Path, title: str, rows: list[tuple[str, str, str]], figures: list[tuple[str, str]], notes: list[str]) -> Path:
-    """Write report.html: a table of (quantity, value, unit/comment) rows, then the figures.
+# Schema language: a type (float also accepts an int, never a bool), a dict of required keys
+# (more keys are allowed), a one-element list (every item follows it) or a tuple of choices
+# (None: JSON null).
+_COMMON = {"fractalpore_version": str, "command": str, "parameters": dict, "units": dict}
+_CURVE = {"sizes": [float], "values": [float]}
+_ANALYSIS = {
+    "shape": [int],
+    "voxel_size": float,
+    "porosity": float,
+    "box_counting": {"sizes": [float], "counts": [float], "dimension": float, "r2": float},
+    "lacunarity": _CURVE,
+    "succolarity": {**_CURVE, "direction": str},
+    "pore_size_distribution": {"radii": [float], "cumulative": [float], "radii_voxels": [float]},
+    "weibull": {"eta": float, "lam": float, "r2": float, "rmse": float},
+    "weibull_eta_voxels": float,
+    "implied_swcc": ({"psi_pa": [float], "saturation": [float]}, None),
+    "timings_s": dict,
+}
+_LAW = {"equation": str, "law": str, "inputs": dict, "regressor": (float, None), "predicted": (float, None),
+        "measured": float, "unit": str, "note": str}
+_IMAGE_UNITS = ("lengths", "pore_radii", "suction", "times", "porosity")
 
-    ``figures`` are (file name relative to the folder, caption).
+#: command -> (required keys with their types, unit names that ``units`` must give).
+SUMMARY_SCHEMAS = {
+    "run": ({**_COMMON, "analysis": _ANALYSIS, "exact_porosity": float, "gradation": dict, "packing": dict,
+             "region": [[float]], "paper_laws": [_LAW], "paper_laws_skipped": dict}, _IMAGE_UNITS),
+    "analyze": ({**_COMMON, "analysis": _ANALYSIS, "paper_laws": [_LAW], "paper_laws_skipped": dict}, _IMAGE_UNITS),
+    "swcc": ({**_COMMON, "data": {"psi_kpa": [float], "theta": [float]},
+              "fits": [{"model": str, "params": dict, "r2": float, "rmse": float, "aic": float, "converged": bool}],
+              "failed": dict, "best_model_by_aic": str}, ("suction", "water_content")),
+    "figures": ({**_COMMON, "figures": [{"name": str, "title": str, "files": [str], "time_s": float}]}, ("times",)),
+}
+
+
+def check_summary(summary: dict) -> list[str]:
+    """The ways a loaded summary.json departs from the schema of its command (empty when it follows it).
+
+    Checks every required key and its JSON type, and that ``units`` names a non-empty unit for
+    each quantity the command reports.
+
+    Examples
+    --------
+    >>> from fractalpore.report import check_summary
+    >>> check_summary({"command": "figures", "fractalpore_version": "0.1.0", "parameters": {}, "units": {}, "figures": []})
+    ["units: no unit given for 'times'"]
+    """
+    if not isinstance(summary, dict):
+        return [f"the summary must be a JSON object, got {type(summary).__name__}"]
+    command = summary.get("command")
+    if command not in SUMMARY_SCHEMAS:
+        return [f"command: must be one of {', '.join(SUMMARY_SCHEMAS)}, got {command!r}"]
+    schema, units = SUMMARY_SCHEMAS[command]
+    problems: list[str] = []
+    _check(summary, schema, "", problems)
+    given = summary.get("units") if isinstance(summary.get("units"), dict) else {}
+    for name in units:
+        if not isinstance(given.get(name), str) or not given[name]:
+            problems.append(f"units: no unit given for {name!r}")
+    return problems
+
+
+def _check(value, spec, where: str, problems: list[str]) -> None:
+    if isinstance(spec, tuple):
+        trials = []
+        for choice in spec:
+            if choice is None:
+                if value is None:
+                    return
+                continue
+            trial: list[str] = []
+            _check(value, choice, where, trial)
+            if not trial:
+                return
+            trials += trial
+        problems.append(f"{where or 'summary'}: {value!r:.60} matches none of its allowed forms ({'; '.join(trials)})")
+    elif isinstance(spec, dict):
+        if not isinstance(value, dict):
+            problems.append(f"{where or 'summary'}: must be an object, got {type(value).__name__}")
+            return
+        for key, sub in spec.items():
+            if key not in value:
+                problems.append(f"{where + '.' if where else ''}{key}: missing")
+            else:
+                _check(value[key], sub, f"{where + '.' if where else ''}{key}", problems)
+    elif isinstance(spec, list):
+        if not isinstance(value, list):
+            problems.append(f"{where}: must be a list, got {type(value).__name__}")
+            return
+        for k, item in enumerate(value):
+            _check(item, spec[0], f"{where}[{k}]", problems)
+    else:
+        accepted = (int, float) if spec is float else (spec,)
+        if isinstance(value, bool) and spec is not bool or not isinstance(value, accepted):
+            problems.append(f"{where}: must be {spec.__name__}, got {type(value).__name__}")
+
+
+def write_html(folder: Path, title: str, rows: list[tuple[str, str, str]], figures: list[tuple[str, str]], notes: list[str],
+               name: str = "report.html") -> Path:
+    """Write a one-page report (default report.html): a table of (quantity, value, unit/comment) rows, then the figures.
+
+    ``figures`` are (file name relative to the folder, caption).  The page needs nothing but
+    the files in the folder (no scripts, no web fonts), so it can be mailed or archived as is.
     """
     esc = html.escape
     table = "\n".join(f"<tr><td>{esc(a)}</td><td>{esc(b)}</td><td>{esc(c)}</td></tr>" for a, b, c in rows)
@@ -118,6 +255,104 @@ figcaption {{ font-size: 0.9em; color: #555; }}
 {figs}
 </body></html>
 """
-    path = Path(folder) / "report.html"
+    path = Path(folder) / name
     path.write_text(page)
     return path
+
+
+def paper_laws(analysis, porosity: float, D: float | None = None, A: float | None = None, friction: float | None = None,
+               beta: float | None = None, d_min: float | None = None) -> tuple[list[dict], dict]:
+    """The study's laws (Eq. 30, 31, 34, 45, 46) beside the measured values, for one material.
+
+    Parameters
+    ----------
+    analysis : fractalpore.analysis.ImageAnalysis
+    porosity : float
+        The measured porosity to compare (the exact porosity of a packing's imaged region, or
+        an image's voxel porosity).
+    D, A, friction : float, optional
+        Fractal dimension, size ratio and friction coefficient of the material; a law that
+        needs one that is not given is skipped.
+    beta : float, optional
+        beta of Eq. 30 (the study gives it only as a plot, its Figure 6): with it Eq. 30
+        predicts a porosity; without it the record gives the beta that the measured porosity
+        implies.
+    d_min : float, optional
+        Smallest grain diameter (length units of the analysis): adds eta in d_min.
+
+    Returns
+    -------
+    laws : list of dict
+        One record per law: equation, law, inputs, regressor (the right-hand side of a
+        proportionality, else None), predicted (the law's value where the study printed its
+        coefficients, else None), measured, unit, note.
+    skipped : dict
+        Equation -> why it was not evaluated.
+    """
+    from .theory import fractal_porosity, phi1_from_friction
+
+    laws, skipped = [], {}
+
+    def law(equation, text, inputs, measured, unit, note, predicted=None, regressor=None):
+        laws.append({"equation": equation, "law": text, "inputs": inputs, "regressor": regressor, "predicted": predicted,
+                     "measured": measured, "unit": unit, "note": note})
+
+    if friction is None:
+        why = "needs the friction coefficient of a DEM packing (unknown for an image)"
+        skipped["Eq. 31"] = why
+        skipped["Eq. 30"] = why + " and the size ratio A"
+    else:
+        phi1 = phi1_from_friction(friction)
+        law("Eq. 31", "phi1 = arctan(63.0 mu + 11.2) - 1.1", {"friction": friction}, porosity, "1",
+            "monodisperse porosity at this friction; measured: this fractal bed, which should be denser",
+            predicted=phi1)
+        if A is None or D is None:
+            skipped["Eq. 30"] = "needs D and the size ratio A"
+        else:
+            # beta that makes Eq. 30 with phi1 of Eq. 31 return the measured porosity
+            implied = phi1 * (1.0 + (3.0 - D) ** 2) * np.log(porosity / phi1) / np.log(A)
+            law("Eq. 30", "beta of phi = phi1 A^(beta / (phi1 (1 + (3 - D)^2))), phi1 from Eq. 31",
+                {"D": D, "A": A, "phi1": phi1, "porosity": porosity}, implied, "1",
+                "the beta the measured porosity implies; the study's beta (its Figure 6) is plotted, not printed, "
+                "and negative (mixing sizes densifies)")
+            if beta is not None:
+                law("Eq. 30", "phi = phi1 A^(beta / (phi1 (1 + (3 - D)^2))), phi1 from Eq. 31",
+                    {"D": D, "A": A, "phi1": phi1, "beta": beta}, porosity, "1", "at the given --beta",
+                    predicted=fractal_porosity(D, A, phi1, beta))
+    if D is None:
+        why = "needs the grain-size fractal dimension D (give --D)"
+        skipped.update({"Eq. 34": why, "Eq. 45": why, "Eq. 46": why})
+        return laws, skipped
+    bc, wb = analysis.box_counting, analysis.weibull
+    law("Eq. 34", "D_bc = 2.729 + 0.3049 D phi^2", {"D": D, "porosity": porosity}, bc.dimension, "1",
+        "measured on our box sizes (voxel scale)", predicted=2.729 + 0.3049 * D * porosity**2)
+    eta_voxels = wb.eta / analysis.voxel_size
+    ratio = eta_voxels / (porosity / D)
+    note = f"the study prints no constant; measured eta / (phi / D) = {ratio:.4g} voxels"
+    if d_min is not None:
+        note += f" (eta = {wb.eta / d_min:.4g} d_min)"
+    law("Eq. 45", "eta proportional to phi / D", {"D": D, "porosity": porosity}, eta_voxels, "voxels", note,
+        regressor=porosity / D)
+    x = float(np.exp(D / np.sqrt(porosity)))
+    law("Eq. 46", "lambda proportional to exp(D / sqrt(phi))", {"D": D, "porosity": porosity}, wb.lam, "1",
+        f"the study prints no constant; measured lambda / exp(D / sqrt(phi)) = {wb.lam / x:.4g}", regressor=x)
+    return laws, skipped
+
+
+def law_rows(laws: list[dict], skipped: dict) -> list[tuple[str, str, str]]:
+    """The (quantity, value, comment) rows of report.html for the records of :func:`paper_laws`."""
+    rows = []
+    for rec in laws:
+        if rec["predicted"] is not None:
+            value = f"{rec['predicted']:.4f}"
+            comment = f"measured {rec['measured']:.4f}; {rec['note']}"
+        elif rec["regressor"] is not None:
+            value = f"{rec['regressor']:.4g}"
+            comment = f"right-hand side; measured {rec['measured']:.4g} {rec['unit'] if rec['unit'] != '1' else ''}; {rec['note']}"
+        else:
+            value = f"{rec['measured']:.4f}"
+            comment = rec["note"]
+        rows.append((f"{rec['equation']}: {rec['law']}", value, comment))
+    rows += [(f"{eq}: skipped", "-", why) for eq, why in skipped.items()]
+    return rows
+

@@ -1,10 +1,10 @@
-"""Figures of the report: pore image slices and the capillary SWCC implied by the pore sizes."""
+"""Figures of the report: pore image slices, a 3D view of the pore space, the implied SWCC."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["image_slice", "capillary_swcc_plot"]
+__all__ = ["image_slice", "pore_structure_3d", "capillary_swcc_plot"]
 
 
 def image_slice(im, axis: int = 2, index: int | None = None, ax=None):
@@ -31,6 +31,96 @@ def image_slice(im, axis: int = 2, index: int | None = None, ax=None):
     ax.set_ylabel(f"{names[1]} (voxels)")
     ax.set_title(f"{'xyz'[axis]} = {index}")
     return ax
+
+
+def pore_structure_3d(im, ax=None, side: int = 128, resolution: int = 64, voxel_size: float | None = None):
+    """3D view of the pore space: the pore-solid surface of a corner sub-cube, shaded.
+
+    The sub-cube ``im[:side, :side, :side]`` is block-averaged down to at most
+    ``resolution`` voxels a side (the pore fraction of each block) and its surface at pore
+    fraction 1/2 is drawn by marching cubes (scikit-image).  The sub-cube is padded with solid,
+    so pores cut by its faces show as flat caps.  Matplotlib draws a triangle collection in
+    time proportional to its size: the defaults (a 128^3 corner at 64^3, about 160,000
+    triangles) take about 1 s at any image size, 256^3 or 512^3 alike.
+
+    Parameters
+    ----------
+    im : ndarray of bool, shape (nx, ny, nz)
+        Pore image, True = pore; it must hold both phases within the sub-cube.
+    ax : matplotlib 3D Axes, optional
+        Default: a new 3D axes in the current figure.
+    side : int
+        Edge of the corner sub-cube in voxels (>= 2; clipped to the image).
+    resolution : int
+        Largest edge of the drawn grid (>= 2): the block size is ceil(side / resolution).
+    voxel_size : float, optional
+        Voxel edge length; the axes are then in length units instead of voxels.
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    >>> import numpy as np, matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from fractalpore import plots
+    >>> x, y, z = np.indices((24, 24, 24))
+    >>> ball = (x - 12) ** 2 + (y - 12) ** 2 + (z - 12) ** 2 < 8**2
+    >>> ax = plots.pore_structure_3d(ball)
+    >>> ax.name
+    '3d'
+    >>> plt.close("all")
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LightSource
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    from skimage.measure import marching_cubes
+
+    from .._validation import as_bool_image, check_int, check_real
+
+    im = as_bool_image(im)
+    side = check_int("side", side, 2)
+    resolution = check_int("resolution", resolution, 2)
+    scale = 1.0 if voxel_size is None else check_real("voxel_size", voxel_size, 0.0, low_inclusive=False)
+    sub = im[:side, :side, :side]
+    if not sub.any() or sub.all():
+        raise ValueError(f"`im`: the {'x'.join(map(str, sub.shape))} corner sub-cube is all {'pore' if sub.all() else 'solid'}; "
+                         "a 3D view needs both phases")
+    block = -(-max(sub.shape) // resolution)
+    grid = _block_mean(sub, block)
+    # solid padding closes the surface at the faces of the sub-cube
+    verts, faces, _, _ = marching_cubes(np.pad(grid, 1), 0.5, spacing=(block * scale,) * 3)
+    verts -= block * scale  # undo the padding offset: the sub-cube starts at 0
+    triangles = verts[faces]
+    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    shade = LightSource(azdeg=315, altdeg=35).shade_normals(normals, fraction=1.0)
+    if ax is None:
+        ax = plt.gcf().add_subplot(projection="3d")
+    ax.add_collection3d(Poly3DCollection(triangles, facecolors=plt.cm.Blues(0.25 + 0.7 * shade), linewidths=0))
+    extent = np.asarray(sub.shape) * scale
+    ax.set_xlim(0, extent[0])
+    ax.set_ylim(0, extent[1])
+    ax.set_zlim(0, extent[2])
+    ax.set_box_aspect(tuple(extent))
+    unit = "voxels" if voxel_size is None else "length units"
+    ax.set_xlabel(f"x ({unit})")
+    ax.set_ylabel(f"y ({unit})")
+    ax.set_zlabel(f"z ({unit})")
+    ax.set_title(f"pore space, {'x'.join(map(str, sub.shape))} corner" + (f", blocks of {block}^3" if block > 1 else ""), fontsize="medium")
+    return ax
+
+
+def _block_mean(im: np.ndarray, block: int) -> np.ndarray:
+    """Pore fraction of each block x block x block cell (partial cells at the far faces are averaged over what they hold)."""
+    if block == 1:
+        return im.astype(np.float32)
+    counts = np.add.reduceat(np.add.reduceat(np.add.reduceat(im.astype(np.float32), np.arange(0, im.shape[0], block), 0),
+                                             np.arange(0, im.shape[1], block), 1), np.arange(0, im.shape[2], block), 2)
+    sizes = [np.diff(np.append(np.arange(0, n, block), n)).astype(np.float32) for n in im.shape]
+    return counts / (sizes[0][:, None, None] * sizes[1][None, :, None] * sizes[2][None, None, :])
 
 
 def capillary_swcc_plot(curve, ax=None):

@@ -1,13 +1,22 @@
-"""The fractalpore command: reports end to end, exit codes, and every bad input leaving nothing behind."""
+"""The fractalpore command: every subcommand end to end, exit codes, every bad input leaving nothing behind,
+the report's JSON schema and the study's laws in it."""
 
 import json
+import os
+import sys
+import types
 
 import numpy as np
 import pytest
 import tifffile
+from numpy.testing import assert_allclose
 
 import fractalpore as fp
 from fractalpore.cli import main
+from fractalpore.report import check_summary
+
+# the tiny material of the fast end-to-end tests: A = 1.5 packs about 100 grains in a second
+TINY = ["--A", "1.5", "--voxels", "16", "--quiet"]
 
 
 @pytest.fixture(scope="module")
@@ -36,10 +45,86 @@ def test_analyze_writes_a_complete_report(tmp_path, pore_image, capsys):
     assert 2.0 < a["box_counting"]["dimension"] <= 3.0
     assert a["weibull"]["r2"] > 0.95
     html = (out / "report.html").read_text()
-    for png in ("pore_slice", "pore_size_slice", "box_counting", "lacunarity", "succolarity", "pore_size", "swcc"):
+    for png in ("pore_slice", "pore_3d", "pore_size_slice", "box_counting", "lacunarity", "succolarity", "pore_size", "swcc"):
         assert (out / f"{png}.png").stat().st_size > 1000
         assert f'src="{png}.png"' in html
     assert not list(tmp_path.glob(".*part"))
+    assert check_summary(summary) == []
+    assert summary["units"]["lengths"] == "m" and summary["units"]["suction"] == "Pa"
+    # without D the laws that need it are skipped, and the report says why
+    assert summary["paper_laws"] == []
+    assert set(summary["paper_laws_skipped"]) == {"Eq. 30", "Eq. 31", "Eq. 34", "Eq. 45", "Eq. 46"}
+    assert "give --D" in summary["paper_laws_skipped"]["Eq. 34"]
+    assert "Eq. 34: skipped" in html
+
+
+def test_analyze_with_D_compares_the_laws_that_need_only_D_and_porosity(tmp_path, pore_image):
+    path, im = pore_image
+    out = tmp_path / "rep"
+    assert main(["analyze", str(path), "--out", str(out), "--D", "2.4", "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    laws = {rec["equation"]: rec for rec in summary["paper_laws"]}
+    a, phi = summary["analysis"], im.mean()
+    assert set(laws) == {"Eq. 34", "Eq. 45", "Eq. 46"}
+    assert_allclose(laws["Eq. 34"]["predicted"], 2.729 + 0.3049 * 2.4 * phi**2, rtol=1e-12)
+    assert_allclose(laws["Eq. 34"]["measured"], a["box_counting"]["dimension"], rtol=1e-12)
+    assert_allclose(laws["Eq. 45"]["regressor"], phi / 2.4, rtol=1e-12)
+    assert_allclose(laws["Eq. 45"]["measured"], a["weibull_eta_voxels"], rtol=1e-12)
+    assert laws["Eq. 45"]["unit"] == "voxels"
+    assert_allclose(laws["Eq. 46"]["regressor"], np.exp(2.4 / np.sqrt(phi)), rtol=1e-12)
+    assert_allclose(laws["Eq. 46"]["measured"], a["weibull"]["lam"], rtol=1e-12)
+    assert set(summary["paper_laws_skipped"]) == {"Eq. 30", "Eq. 31"}
+    assert "unknown for an image" in summary["paper_laws_skipped"]["Eq. 31"]
+    assert "The study's laws beside the measured values" in (out / "report.html").read_text()
+
+
+def test_the_schema_check_names_every_departure():
+    good = {"fractalpore_version": "0.1.0", "command": "figures", "parameters": {}, "units": {"times": "s"},
+            "figures": [{"name": "f", "title": "t", "files": ["f.png"], "time_s": 1}]}
+    assert check_summary(good) == []
+    assert check_summary({**good, "command": "dance"}) == ["command: must be one of run, analyze, swcc, figures, got 'dance'"]
+    assert check_summary({**good, "units": {}}) == ["units: no unit given for 'times'"]
+    bad = {**good, "figures": [{"name": "f", "title": 3, "files": "f.png", "time_s": True}]}
+    assert check_summary(bad) == ["figures[0].title: must be str, got int", "figures[0].files: must be a list, got str",
+                                  "figures[0].time_s: must be float, got bool"]
+    assert check_summary({k: v for k, v in good.items() if k != "parameters"}) == ["parameters: missing"]
+
+
+def test_a_failed_write_leaves_no_partial_report(tmp_path, pore_image, monkeypatch, capsys):
+    """A failure half way (here: summary.json off its schema, i.e. a bug) is exit 1, no traceback, no folder."""
+    import fractalpore.report as report
+
+    path, _ = pore_image
+    monkeypatch.setitem(report.SUMMARY_SCHEMAS, "analyze", ({"no_such_key": float}, ()))
+    out = tmp_path / "rep"
+    assert main(["analyze", str(path), "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "failed: summary.json does not follow its schema: no_such_key: missing" in err and "Traceback" not in err
+    assert not out.exists() and not list(tmp_path.glob(".*part"))
+
+
+def test_run_end_to_end_at_a_tiny_scale_with_the_laws_of_the_study(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", *TINY, "--D", "2.6", "--friction", "0.3", "--beta", "-0.05", "--out", str(out)]) == 0
+    assert f"report in {out}/report.html" in capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text())
+    assert check_summary(summary) == []
+    assert summary["parameters"]["D"] == 2.6 and summary["parameters"]["beta"] == -0.05
+    phi = summary["exact_porosity"]
+    assert abs(summary["analysis"]["porosity"] - phi) < 0.05
+    laws = [rec for rec in summary["paper_laws"]]
+    assert [rec["equation"] for rec in laws] == ["Eq. 31", "Eq. 30", "Eq. 30", "Eq. 34", "Eq. 45", "Eq. 46"]
+    phi1 = fp.theory.phi1_from_friction(0.3)
+    assert_allclose(laws[0]["predicted"], phi1, rtol=1e-12)
+    # the implied beta puts Eq. 30 exactly on the measured porosity
+    assert_allclose(fp.theory.fractal_porosity(2.6, 1.5, phi1, laws[1]["measured"]), phi, rtol=1e-12)
+    assert_allclose(laws[2]["predicted"], fp.theory.fractal_porosity(2.6, 1.5, phi1, -0.05), rtol=1e-12)
+    assert_allclose(laws[3]["predicted"], 2.729 + 0.3049 * 2.6 * phi**2, rtol=1e-12)
+    assert summary["paper_laws_skipped"] == {}
+    assert fp.Packing.load(out / "packing.h5").n == summary["packing"]["n"]
+    im, h = fp.io.load_image(out / "pores.h5")
+    assert_allclose(h, summary["analysis"]["voxel_size"]) and im.shape == tuple(summary["analysis"]["shape"])
+    assert "Eq. 30: phi = phi1 A^" in (out / "report.html").read_text()
 
 
 def test_a_second_report_never_overwrites_the_first(tmp_path, pore_image, capsys):
@@ -52,6 +137,159 @@ def test_a_second_report_never_overwrites_the_first(tmp_path, pore_image, capsys
     assert (out / "summary.json").read_text() == before
 
 
+def test_pack_then_voxelize_end_to_end(tmp_path, capsys):
+    packing = tmp_path / "beds" / "bed.h5"
+    assert main(["pack", "--grains", "150", "--A", "2", "--D", "2.2", "--seed", "3", "--vtk", "--out", str(packing), "--quiet"]) == 0
+    assert f"packing in {packing}" in capsys.readouterr().out
+    p = fp.Packing.load(packing)
+    assert p.n == 150 and p.meta["seed"] == 3 and p.meta["gradation"]["D"] == 2.2
+    assert packing.with_suffix(".vtp").read_text().count("<DataArray") >= 3
+    for name in ("im.h5", "im.tif", "im.npy"):
+        assert main(["voxelize", str(packing), "--voxels", "24", "--margin", "1", "--out", str(tmp_path / name), "--quiet"]) == 0
+    images = [fp.io.load_image(tmp_path / name)[0] for name in ("im.h5", "im.tif", "im.npy")]
+    assert images[0].shape[:2] == (24, 24)
+    for im in images[1:]:
+        np.testing.assert_array_equal(im, images[0])
+    region = p.interior(1 * 2 * p.radii.max())
+    _, h = fp.io.load_image(tmp_path / "im.h5")
+    assert_allclose(h, (region[0, 1] - region[0, 0]) / 24, rtol=1e-12)
+    imaged = region[:, :1] + np.array([[0.0, n * h] for n in images[0].shape])
+    assert abs(images[0].mean() - p.porosity(imaged)) < 0.03  # voxel against exact porosity at 24 voxels a side
+    # a given voxel size: whole cubic voxels over the whole box
+    assert main(["voxelize", str(packing), "--voxel-size", str(h), "--region", "box", "--out", str(tmp_path / "box.npy"), "--quiet"]) == 0
+    box = np.load(tmp_path / "box.npy")
+    assert box.shape == tuple(int(v) for v in np.floor(p.box / h + 1e-9))
+    assert f"porosity {box.mean():.4f}" in capsys.readouterr().out
+
+
+def _write_csv(path, psi, theta, header="suction,theta"):
+    path.write_text(header + "\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(psi, theta)))
+    return path
+
+
+def test_swcc_fits_are_the_same_whatever_the_suction_unit_of_the_csv(tmp_path):
+    psi_kpa = np.array([0.0, 1, 3, 10, 30, 100, 300, 1500])
+    theta = fp.swcc.weibull(psi_kpa, 0.05, 0.42, a=12.0, lam=0.9)
+    per_kpa = {"kPa": 1.0, "Pa": 1e3, "cm": 1e3 * fp.swcc.CM_WATER_PER_PA}
+    params = {}
+    for unit, factor in per_kpa.items():
+        csv = _write_csv(tmp_path / f"{unit}.csv", psi_kpa * factor, theta)
+        out = tmp_path / f"rep-{unit}"
+        assert main(["swcc", str(csv), "--units", unit, "--models", "weibull", "van_genuchten", "--out", str(out), "--quiet"]) == 0
+        summary = json.loads((out / "summary.json").read_text())
+        assert check_summary(summary) == [] and summary["units"]["suction"] == "kPa"
+        assert_allclose(summary["data"]["psi_kpa"], psi_kpa, rtol=1e-12, atol=1e-12)
+        params[unit] = summary["fits"][0]["params"]
+        assert summary["best_model_by_aic"] == "weibull"
+    for unit in per_kpa:
+        assert_allclose([params[unit][k] for k in ("theta_r", "theta_s", "a", "lam")], [0.05, 0.42, 12.0, 0.9], rtol=1e-6)
+    assert (tmp_path / "rep-kPa" / "swcc.png").stat().st_size > 1000
+
+
+def test_swcc_of_a_unsoda_sample_writes_its_report(tmp_path):
+    out = tmp_path / "u"
+    assert main(["swcc", "--unsoda", "1092", "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    sample = fp.swcc.unsoda()[1092]
+    assert summary["parameters"]["unsoda"] == 1092 and summary["parameters"]["texture"] == sample.texture
+    assert_allclose(summary["data"]["psi_kpa"], sample.psi_cm / fp.swcc.CM_WATER_PER_PA / 1e3)
+    assert [f["model"] for f in summary["fits"]] == list(fp.swcc.MODELS)
+    assert 'src="swcc.png"' in (out / "report.html").read_text() and check_summary(summary) == []
+
+
+def test_sweep_writes_its_table_and_resumes_from_its_cache(tmp_path, monkeypatch, capsys):
+    out = tmp_path / "sweep"
+    argv = ["sweep", "--D", "2.3", "2.7", "--mu", "0.5", "--A", "1.5", "--size", "2.5", "--voxels", "16", "--out", str(out), "--quiet"]
+    assert main(argv) == 0
+    assert f"table in {out / 'sweep.csv'}" in capsys.readouterr().out
+    first = _columns(out / "sweep.csv")
+    assert len(first["D"]) == 2 and list(first)[:7] == ["D", "mu", "seed", "A", "size", "voxels", "porosity"]
+
+    def no_recompute(**kwargs):
+        raise AssertionError("a cached case was computed again")
+
+    monkeypatch.setattr(fp.analysis, "run_material", no_recompute)
+    assert main(argv) == 0
+    assert _columns(out / "sweep.csv") == first
+
+
+def _columns(csv):
+    header, *rows = (line.split(",") for line in csv.read_text().splitlines())
+    return {name: [row[k] for row in rows] for k, name in enumerate(header)}
+
+
+def _fake_figures(calls):
+    def make(scale, out, seed=0, progress=False):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        calls.append((scale, seed))
+        fig, ax = plt.subplots(figsize=(2, 2))
+        ax.plot([0, 1], [0, seed])
+        png = out / f"fig01_line_{scale}.png"
+        fig.savefig(png)
+        plt.close(fig)
+        (out / "fig01_line.csv").write_text("x,y\n0,0\n1,1\n")
+        return [png, out / "fig01_line.csv"]
+
+    def broken(scale, out, seed=0, progress=False):
+        (out / "half.png").write_bytes(b"")
+        raise RuntimeError("the DEM did not settle")
+
+    module = types.ModuleType("fractalpore.reproduce")
+    module.FIGURES = {"fig01_line": types.SimpleNamespace(title="A line", make=make),
+                      "fig02_broken": types.SimpleNamespace(title="Never made", make=broken)}
+    return module
+
+
+def test_figures_lists_makes_an_index_and_refuses_unknown_names(tmp_path, monkeypatch, capsys):
+    calls = []
+    monkeypatch.setitem(sys.modules, "fractalpore.reproduce", _fake_figures(calls))
+    assert main(["figures", "--list"]) == 0
+    assert capsys.readouterr().out.splitlines() == ["fig01_line    A line", "fig02_broken  Never made"]
+    out = tmp_path / "figs"
+    assert main(["figures", "fig01_line", "--seed", "4", "--out", str(out), "--quiet"]) == 0
+    assert calls == [("quick", 4)]
+    summary = json.loads((out / "summary.json").read_text())
+    assert check_summary(summary) == [] and summary["figures"][0]["files"] == ["fig01_line_quick.png", "fig01_line.csv"]
+    assert 'src="fig01_line_quick.png"' in (out / "index.html").read_text()
+    assert main(["figures", "fig09_none", "--out", str(tmp_path / "x")]) == 2
+    assert "argument NAME: unknown figure fig09_none" in capsys.readouterr().err
+    # a figure that fails is exit 1, and the folder is not left half made
+    assert main(["figures", "fig01_line", "fig02_broken", "--full", "--out", str(tmp_path / "y"), "--quiet"]) == 1
+    assert "failed: the DEM did not settle" in capsys.readouterr().err
+    assert not (tmp_path / "y").exists() and not list(tmp_path.glob(".*part"))
+
+
+def test_figures_lists_the_real_registry_when_it_is_installed(capsys):
+    reproduce = pytest.importorskip("fractalpore.reproduce", reason="fractalpore.reproduce has not landed yet")
+    if not hasattr(reproduce, "FIGURES"):
+        pytest.skip("fractalpore.reproduce has no FIGURES registry yet")
+    assert main(["figures", "--list"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines] == list(reproduce.FIGURES)
+
+
+def test_the_3d_view_draws_the_pore_surface_inside_its_sub_cube():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x, y, z = np.indices((40, 40, 40))
+    ball = (x - 20) ** 2 + (y - 20) ** 2 + (z - 20) ** 2 < 10**2
+    fig = plt.figure()
+    ax = fp.plots.pore_structure_3d(ball, side=40, resolution=20, voxel_size=0.5)
+    assert ax.get_xlim() == (0.0, 20.0) and "blocks of 2^3" in ax.get_title()
+    plt.close(fig)
+    with pytest.raises(ValueError, match="corner sub-cube is all solid"):
+        fp.plots.pore_structure_3d(np.pad(ball, ((0, 0), (0, 0), (50, 0)))[:, :, :], side=8)
+    with pytest.raises(ValueError, match="`resolution` must be an integer in"):
+        fp.plots.pore_structure_3d(ball, resolution=1)
+
+
 def _bad_inputs(tmp_path):
     np.save(tmp_path / "grey.npy", np.arange(64).reshape(4, 4, 4))
     np.save(tmp_path / "solid.npy", np.zeros((8, 8, 8), bool))
@@ -59,6 +297,10 @@ def _bad_inputs(tmp_path):
     tifffile.imwrite(tmp_path / "flat.tif", np.zeros((8, 8), np.uint8))
     (tmp_path / "junk.h5").write_text("not hdf5")
     (tmp_path / "afile").write_text("x")
+    (tmp_path / "taken.h5").write_text("x")
+    _write_csv(tmp_path / "percent.csv", [0, 10, 100], [42, 30, 12])
+    _write_csv(tmp_path / "words.csv", [0, 10, 100], [0.4, 0.3, 0.2]).write_text("psi,theta\n0,0.4\n10,wet\n")
+    _write_csv(tmp_path / "two.csv", [0, 10], [0.4, 0.3])
     return [
         (["analyze", str(tmp_path / "missing.npy")], "no such file"),
         (["analyze", str(tmp_path / "grey.npy")], "must be binary"),
@@ -70,6 +312,28 @@ def _bad_inputs(tmp_path):
         (["run", "--D", "3.2"], "argument --D: must be in"),
         (["run", "--friction", "-1"], "argument --friction"),
         (["run", "--voxels", "4"], "argument --voxels"),
+        (["run", "--D", "nan"], "argument --D: must be a finite number"),
+        (["pack", "--D", "0"], "argument --D: must be in (0.0, 3.0), got 0"),
+        (["pack", "--A", "60"], "argument --A: must be in (1.0, 50.0]"),
+        (["pack", "--grains", "1"], "argument --grains"),
+        (["pack", "--out", str(tmp_path / "taken.h5")], "argument --out: " + str(tmp_path / "taken.h5") + " already exists"),
+        (["pack", "--out", str(tmp_path / "bed.txt")], "argument --out: must end in .h5, .hdf5"),
+        (["pack", "--out", str(tmp_path / "afile" / "p.h5")], "afile"),
+        (["voxelize", str(tmp_path / "missing.h5")], "no such file"),
+        (["voxelize", str(tmp_path / "junk.h5")], "not a readable HDF5 file"),
+        (["voxelize", str(tmp_path / "junk.h5"), "--voxels", "8", "--voxel-size", "1"], "not allowed with argument"),
+        (["voxelize", str(tmp_path / "junk.h5"), "--out", str(tmp_path / "afile" / "im.h5")], "afile"),
+        (["swcc", str(tmp_path / "missing.csv")], "argument csv: no such file"),
+        (["swcc", str(tmp_path / "percent.csv")], "look like percent: divide by 100"),
+        (["swcc", str(tmp_path / "words.csv")], "line 3: expected two numbers"),
+        (["swcc", str(tmp_path / "two.csv")], "holds 2 data rows; an SWCC fit needs at least 3"),
+        (["swcc", "--unsoda", "7"], "argument --unsoda: no UNSODA sample with code 7"),
+        (["swcc", str(tmp_path / "two.csv"), "--unsoda", "1092"], "not allowed with argument"),
+        (["swcc", "--unsoda", "1092", "--models", "spline"], "argument --models: invalid choice: 'spline'"),
+        (["swcc", "--unsoda", "1092", "--out", str(tmp_path / "afile" / "rep")], "afile"),
+        (["sweep", "--D", "2.5", "3"], "argument --D: must be in (0.0, 3.0), got 3"),
+        (["sweep", "--out", str(tmp_path / "afile")], "is a file, not a folder"),
+        (["figures", "--seed", "-1"], "argument --seed"),
     ]
 
 
@@ -82,6 +346,21 @@ def test_every_bad_input_exits_2_with_a_clear_message_and_no_partial_report(tmp_
         assert "Traceback" not in err
     assert not list(tmp_path.glob("fractalpore-report*"))
     assert not list(tmp_path.rglob("*.part"))
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root can write in a read-only folder")
+def test_an_unwritable_output_folder_exits_2_before_any_work(tmp_path, pore_image, capsys):
+    path, _ = pore_image
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        assert main(["analyze", str(path), "--out", str(locked / "rep"), "--quiet"]) == 2
+        assert f"cannot write in {locked}" in capsys.readouterr().err
+        assert main(["pack", "--out", str(locked / "p.h5"), "--quiet"]) == 2
+        assert list(locked.iterdir()) == []
+    finally:
+        locked.chmod(0o700)
 
 
 def test_debug_shows_the_traceback(tmp_path):

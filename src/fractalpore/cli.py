@@ -356,28 +356,45 @@ def _write_report(folder: Path, summary: dict, analysis, im: np.ndarray, progres
         ("porosity (image)", f"{analysis.porosity:.4f}", ""),
         *extra_rows,
         ("box-counting dimension D_bc", f"{bc.dimension:.4f}", f"R^2 = {bc.r2:.4f}"),
-        ("Weibull scale eta", f"{wb.eta / analysis.voxel_size:.3f}", "voxels (Eq. 44)"),
+        ("Weibull scale eta", f"{wb.eta / analysis.voxel_size:.3f}", "voxels (Eq. 44)"
+         + ("" if analysis.implied_swcc is None else f"; {wb.eta:.4g} m")),
         ("Weibull shape lambda", f"{wb.lam:.3f}", f"R^2 = {wb.r2:.5f}"),
     ]
     for size, value in zip(analysis.lacunarity.sizes, analysis.lacunarity.values):
         rows.append((f"lacunarity, box {int(size)}", f"{value:.4f}", "Eq. 35-36"))
     for size, value in zip(analysis.succolarity.sizes, analysis.succolarity.values):
         rows.append((f"succolarity z+, box {int(size)}", f"{value:.4f}", "de Melo & Conci"))
-    rows += law_rows(summary["paper_laws"], summary["paper_laws_skipped"])
-    write_html(folder, title, rows, figures, notes=["All numbers, with units and parameters, are in summary.json.",
-                                                    "Paper laws: Liu & Jeng 2019, equation numbers as printed there."])
+    write_html(folder, title, rows, figures, laws=law_rows(summary["paper_laws"], summary["paper_laws_skipped"]),
+               notes=["All numbers, with units and parameters, are in summary.json.",
+                      "The study's laws: Liu & Jeng 2019, equation numbers as printed there; porosity: "
+                      + ("the exact porosity of the imaged region." if summary["command"] == "run" else "the image's.")])
 
 
 def _figures(folder: Path, analysis, im: np.ndarray, progress: bool) -> list[tuple[str, str]]:
+    import dataclasses
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FixedLocator, NullLocator
     from tqdm.auto import tqdm
 
     from . import plots
 
-    units = "voxels" if analysis.implied_swcc is None else "m"
+    psd, wb, unit = analysis.pore_size_distribution, analysis.weibull, "voxels"
+    if analysis.implied_swcc is not None:
+        # metres give tick labels like 0.0000250; micrometres read as plain numbers
+        psd = dataclasses.replace(psd, radii=psd.radii * 1e6)
+        wb, unit = dataclasses.replace(wb, eta=wb.eta * 1e6), "µm"
+
+    def succolarity(fig):
+        ax = plots.succolarity_plot(analysis.succolarity, ax=fig.gca())
+        # a log axis over less than a decade labels 2x10^0, 3x10^0, ... on top of each other
+        ax.xaxis.set_major_locator(FixedLocator(analysis.succolarity.sizes))
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.set_xticklabels([f"{int(b)}" for b in analysis.succolarity.sizes])
+
     specs = [
         ("pore_slice.png", "Pore image, middle z slice (white = pore)", lambda fig: plots.image_slice(im, ax=fig.gca())),
         ("pore_3d.png", "3D view of the pore space (surface of a corner sub-cube)", lambda fig: plots.pore_structure_3d(im)),
@@ -385,9 +402,9 @@ def _figures(folder: Path, analysis, im: np.ndarray, progress: bool) -> list[tup
          lambda fig: plots.pore_size_map_slice(analysis.pore_size_map, ax=fig.gca())),
         ("box_counting.png", "Box counting with the fitted dimension (Eq. 32)", lambda fig: plots.box_counting_plot(analysis.box_counting, ax=fig.gca())),
         ("lacunarity.png", "Gliding-box lacunarity (Eq. 35-36)", lambda fig: plots.lacunarity_plot(analysis.lacunarity, ax=fig.gca())),
-        ("succolarity.png", "Succolarity, direction z+", lambda fig: plots.succolarity_plot(analysis.succolarity, ax=fig.gca())),
-        ("pore_size.png", "Cumulative pore size with its Weibull fit (Eq. 44)",
-         lambda fig: plots.pore_size_curve_plot(analysis.pore_size_distribution, analysis.weibull, ax=fig.gca(), units=units)),
+        ("succolarity.png", "Succolarity, direction z+", succolarity),
+        ("pore_size.png", f"Cumulative pore size with its Weibull fit (Eq. 44), radii in {unit}",
+         lambda fig: plots.pore_size_curve_plot(psd, wb, ax=fig.gca(), units=unit)),
     ]
     if analysis.implied_swcc is not None:
         specs.append(("swcc.png", "Drying SWCC implied by the pore sizes (Young-Laplace, Eq. 47-48)",

@@ -220,17 +220,38 @@ def _check(value, spec, where: str, problems: list[str]) -> None:
 
 
 def write_html(folder: Path, title: str, rows: list[tuple[str, str, str]], figures: list[tuple[str, str]], notes: list[str],
-               name: str = "report.html") -> Path:
-    """Write a one-page report (default report.html): a table of (quantity, value, unit/comment) rows, then the figures.
+               name: str = "report.html", laws: list[tuple[str, str, str, str]] = ()) -> Path:
+    """Write a one-page report (default report.html): the numbers, the study's laws beside them, then the figures.
 
-    ``figures`` are (file name relative to the folder, caption).  The page needs nothing but
-    the files in the folder (no scripts, no web fonts), so it can be mailed or archived as is.
+    Parameters
+    ----------
+    folder : Path
+    title : str
+    rows : list of (quantity, value, unit or comment)
+    figures : list of (file name relative to the folder, caption)
+    notes : list of str
+        Lines under the tables.
+    name : str
+        File name of the page.
+    laws : list of (law, the study's value, measured, note), optional
+        A second table (:func:`law_rows` makes it from :func:`paper_laws`).
+
+    The page needs nothing but the files in the folder (no scripts, no web fonts), so it can be
+    mailed or archived as is.
     """
     esc = html.escape
-    table = "\n".join(f"<tr><td>{esc(a)}</td><td>{esc(b)}</td><td>{esc(c)}</td></tr>" for a, b, c in rows)
+
+    def table(header, body):
+        head = "".join(f"<th>{esc(h)}</th>" for h in header)
+        lines = "\n".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in row) + "</tr>" for row in body)
+        return f"<table>\n<tr>{head}</tr>\n{lines}\n</table>"
+
+    tables = table(("quantity", "value", "unit, comment"), rows)
+    if laws:
+        tables += "\n<h2>The study's laws beside the measured values</h2>\n" + table(("law (Liu & Jeng 2019)", "the study", "measured", "note"), laws)
     figs = "\n".join(
-        f'<figure><img src="{esc(name)}" alt="{esc(caption)}"><figcaption>{esc(caption)}</figcaption></figure>'
-        for name, caption in figures
+        f'<figure><img src="{esc(file)}" alt="{esc(caption)}"><figcaption>{esc(caption)}</figcaption></figure>'
+        for file, caption in figures
     )
     note_html = "\n".join(f"<li>{esc(n)}</li>" for n in notes)
     page = f"""<!DOCTYPE html>
@@ -238,17 +259,16 @@ def write_html(folder: Path, title: str, rows: list[tuple[str, str, str]], figur
 <style>
 body {{ font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
 table {{ border-collapse: collapse; margin: 1em 0; }}
+th {{ text-align: left; border-bottom: 2px solid #999; padding: 0.25em 0.8em; }}
 td {{ border-bottom: 1px solid #ddd; padding: 0.25em 0.8em; }}
-td:nth-child(2) {{ text-align: right; font-variant-numeric: tabular-nums; }}
+td:nth-child(2), td:nth-child(3) {{ font-variant-numeric: tabular-nums; }}
 figure {{ display: inline-block; width: 48%; margin: 0.5em 0.5%; vertical-align: top; }}
 figure img {{ width: 100%; }}
 figcaption {{ font-size: 0.9em; color: #555; }}
 </style></head>
 <body>
 <h1>{esc(title)}</h1>
-<table>
-{table}
-</table>
+{tables}
 <ul>
 {note_html}
 </ul>
@@ -339,20 +359,20 @@ def paper_laws(analysis, porosity: float, D: float | None = None, A: float | Non
     return laws, skipped
 
 
-def law_rows(laws: list[dict], skipped: dict) -> list[tuple[str, str, str]]:
-    """The (quantity, value, comment) rows of report.html for the records of :func:`paper_laws`."""
+def law_rows(laws: list[dict], skipped: dict) -> list[tuple[str, str, str, str]]:
+    """The (law, the study's value, measured, note) rows of report.html for the records of :func:`paper_laws`."""
+
+    def number(value, unit):
+        return f"{value:.4g}" + ("" if unit == "1" else f" {unit}")
+
     rows = []
     for rec in laws:
         if rec["predicted"] is not None:
-            value = f"{rec['predicted']:.4f}"
-            comment = f"measured {rec['measured']:.4f}; {rec['note']}"
+            paper = number(rec["predicted"], rec["unit"])
         elif rec["regressor"] is not None:
-            value = f"{rec['regressor']:.4g}"
-            comment = f"right-hand side; measured {rec['measured']:.4g} {rec['unit'] if rec['unit'] != '1' else ''}; {rec['note']}"
+            paper = f"proportional to {number(rec['regressor'], '1')}"
         else:
-            value = f"{rec['measured']:.4f}"
-            comment = rec["note"]
-        rows.append((f"{rec['equation']}: {rec['law']}", value, comment))
-    rows += [(f"{eq}: skipped", "-", why) for eq, why in skipped.items()]
+            paper = "-"
+        rows.append((f"{rec['equation']}: {rec['law']}", paper, number(rec["measured"], rec["unit"]), rec["note"]))
+    rows += [(f"{eq}: skipped", "-", "-", why) for eq, why in skipped.items()]
     return rows
-

@@ -41,7 +41,8 @@ def pore_structure_3d(im, ax=None, side: int = 128, resolution: int = 64, voxel_
     fraction 1/2 is drawn by marching cubes (scikit-image).  The sub-cube is padded with solid,
     so pores cut by its faces show as flat caps.  Matplotlib draws a triangle collection in
     time proportional to its size: the defaults (a 128^3 corner at 64^3, about 160,000
-    triangles) take about 1 s at any image size, 256^3 or 512^3 alike.
+    triangles) take 1.5 s with the PNG written, at any image size (measured on a 256^3 image
+    of random spheres on the shared 2-core machine).
 
     Parameters
     ----------
@@ -95,7 +96,10 @@ def pore_structure_3d(im, ax=None, side: int = 128, resolution: int = 64, voxel_
     verts -= block * scale  # undo the padding offset: the sub-cube starts at 0
     triangles = verts[faces]
     normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
-    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    length = np.linalg.norm(normals, axis=1)
+    # marching cubes emits a few zero-area triangles where the surface touches a grid node
+    keep = length > 1e-9 * (block * scale) ** 2
+    triangles, normals = triangles[keep], normals[keep] / length[keep, None]
     shade = LightSource(azdeg=315, altdeg=35).shade_normals(normals, fraction=1.0)
     if ax is None:
         ax = plt.gcf().add_subplot(projection="3d")

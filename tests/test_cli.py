@@ -213,6 +213,17 @@ def test_sweep_writes_its_table_and_resumes_from_its_cache(tmp_path, monkeypatch
     assert _columns(out / "sweep.csv") == first
 
 
+def test_sweep_on_a_dask_cluster_gives_the_local_table(tmp_path):
+    distributed = pytest.importorskip("dask.distributed", reason="dask.distributed is not installed (pip install -e '.[dask]')")
+    grid = ["--D", "2.3", "2.6", "--mu", "0.5", "--A", "1.5", "--size", "2.5", "--voxels", "16", "--quiet"]
+    assert main(["sweep", *grid, "--out", str(tmp_path / "local")]) == 0
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None) as cluster:
+        assert main(["sweep", *grid, "--out", str(tmp_path / "dask"), "--scheduler", cluster.scheduler_address]) == 0
+    local, remote = _columns(tmp_path / "local" / "sweep.csv"), _columns(tmp_path / "dask" / "sweep.csv")
+    same = [name for name in local if not name.startswith("time_")]
+    assert {n: local[n] for n in same} == {n: remote[n] for n in same}
+
+
 def _columns(csv):
     header, *rows = (line.split(",") for line in csv.read_text().splitlines())
     return {name: [row[k] for row in rows] for k, name in enumerate(header)}

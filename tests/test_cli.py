@@ -230,13 +230,13 @@ def _columns(csv):
 
 
 def _fake_figures(calls):
-    def make(scale, out, seed=0, progress=False):
+    def make(scale, out, seed=0, progress=False, cache=None):
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        calls.append((scale, seed))
+        calls.append((scale, seed, cache.name))
         fig, ax = plt.subplots(figsize=(2, 2))
         ax.plot([0, 1], [0, seed])
         png = out / f"fig01_line_{scale}.png"
@@ -245,11 +245,12 @@ def _fake_figures(calls):
         (out / "fig01_line.csv").write_text("x,y\n0,0\n1,1\n")
         return [png, out / "fig01_line.csv"]
 
-    def broken(scale, out, seed=0, progress=False):
+    def broken(scale, out, seed=0, progress=False, cache=None):
         (out / "half.png").write_bytes(b"")
         raise RuntimeError("the DEM did not settle")
 
     module = types.ModuleType("fractalpore.reproduce")
+    module.SCALES = {"quick": None, "full": None}
     module.FIGURES = {"fig01_line": types.SimpleNamespace(title="A line", make=make),
                       "fig02_broken": types.SimpleNamespace(title="Never made", make=broken)}
     return module
@@ -261,15 +262,19 @@ def test_figures_lists_makes_an_index_and_refuses_unknown_names(tmp_path, monkey
     assert main(["figures", "--list"]) == 0
     assert capsys.readouterr().out.splitlines() == ["fig01_line    A line", "fig02_broken  Never made"]
     out = tmp_path / "figs"
-    assert main(["figures", "fig01_line", "--seed", "4", "--out", str(out), "--quiet"]) == 0
-    assert calls == [("quick", 4)]
+    cache = tmp_path / "c.h5"
+    assert main(["figures", "fig01_line", "--seed", "4", "--out", str(out), "--cache", str(cache), "--quiet"]) == 0
+    assert calls == [("quick", 4, "c.h5")]
     summary = json.loads((out / "summary.json").read_text())
     assert check_summary(summary) == [] and summary["figures"][0]["files"] == ["fig01_line_quick.png", "fig01_line.csv"]
     assert 'src="fig01_line_quick.png"' in (out / "index.html").read_text()
     assert main(["figures", "fig09_none", "--out", str(tmp_path / "x")]) == 2
     assert "argument NAME: unknown figure fig09_none" in capsys.readouterr().err
+    assert main(["figures", "--scale", "huge", "--out", str(tmp_path / "x")]) == 2
+    assert "argument --scale: must be one of quick, full, got 'huge'" in capsys.readouterr().err
     # a figure that fails is exit 1, and the folder is not left half made
-    assert main(["figures", "fig01_line", "fig02_broken", "--full", "--out", str(tmp_path / "y"), "--quiet"]) == 1
+    assert main(["figures", "fig01_line", "fig02_broken", "--full", "--out", str(tmp_path / "y"), "--cache", str(cache), "--quiet"]) == 1
+    assert calls[-1] == ("full", 0, "c.h5")
     assert "failed: the DEM did not settle" in capsys.readouterr().err
     assert not (tmp_path / "y").exists() and not list(tmp_path.glob(".*part"))
 

@@ -164,8 +164,13 @@ def build_parser() -> argparse.ArgumentParser:
     figs = sub.add_parser("figures", parents=[report], help="make the study's figures (all by default) into a report folder with index.html")
     figs.add_argument("names", nargs="*", metavar="NAME", help="figures to make, e.g. fig05_mono_porosity (default all; see --list)")
     figs.add_argument("--list", action="store_true", help="list the figures with their titles and exit")
-    figs.add_argument("--full", action="store_true", help="the paper's scale instead of the quick one (hours instead of minutes)")
+    figs.add_argument("--scale", default="quick",
+                      help="quick (tiny beds, 64^3 images: minutes), medium or full (the paper's: hours) (default quick)")
+    figs.add_argument("--full", action="store_true", help="the paper's scale, the same as --scale full")
     figs.add_argument("--seed", type=_SEED, default=0, help="random seed of every packing, >= 0 (default 0)")
+    figs.add_argument("--cache", type=Path, default=Path("fractalpore-figures-cache.h5"),
+                      help="HDF5 cache of the packings and their metrics, shared by the figures and kept across runs, "
+                           "so a killed or repeated run computes nothing twice (default ./fractalpore-figures-cache.h5)")
     figs.set_defaults(func=_cmd_figures)
     return parser
 
@@ -572,10 +577,10 @@ def _cmd_figures(args) -> int:
     from tqdm.auto import tqdm
 
     from . import __version__
-    from .report import report_folder, write_html, write_summary
+    from .report import check_writable_parent, report_folder, write_html, write_summary
 
     try:
-        from .reproduce import FIGURES
+        from .reproduce import FIGURES, SCALES
     except ImportError as exc:
         raise RuntimeError(f"the figure scripts (fractalpore.reproduce) are not available in this installation: {exc}") from None
     if args.list:
@@ -588,7 +593,10 @@ def _cmd_figures(args) -> int:
         raise ValueError(f"argument NAME: unknown figure{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
                          "`fractalpore figures --list` lists them")
     names = list(dict.fromkeys(args.names)) or list(FIGURES)
-    scale = "full" if args.full else "quick"
+    scale = "full" if args.full else args.scale
+    if scale not in SCALES:
+        raise ValueError(f"argument --scale: must be one of {', '.join(SCALES)}, got {scale!r}")
+    check_writable_parent(args.cache)
     progress = _progress(args)
     out = _out_folder(args, "fractalpore-figures")
     t0 = time.perf_counter()
@@ -596,12 +604,12 @@ def _cmd_figures(args) -> int:
         made, pictures = [], []
         for name in tqdm(names, desc="figures", disable=not progress):
             start = time.perf_counter()
-            paths = [Path(p) for p in FIGURES[name].make(scale, folder, seed=args.seed, progress=progress)]
+            paths = [Path(p) for p in FIGURES[name].make(scale, folder, seed=args.seed, progress=progress, cache=args.cache)]
             files = [str(p.resolve().relative_to(folder.resolve())) for p in paths]
             made.append({"name": name, "title": FIGURES[name].title, "files": files, "time_s": time.perf_counter() - start})
             pictures += [(f, f"{name}: {FIGURES[name].title}") for f in files if f.lower().endswith(".png")]
         write_summary(folder, {"fractalpore_version": __version__, "command": "figures",
-                               "parameters": {"names": names, "scale": scale, "seed": args.seed},
+                               "parameters": {"names": names, "scale": scale, "seed": args.seed, "cache": str(args.cache)},
                                "units": {"times": "s"}, "figures": made})
         rows = [(m["name"], m["title"], f"{len(m['files'])} files, {m['time_s']:.0f} s") for m in made]
         write_html(folder, f"fractalpore figures ({scale} scale)", rows, pictures,

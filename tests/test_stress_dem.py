@@ -1,0 +1,139 @@
+"""Numerical stress tests of the DEM: wide size ratios, friction and restitution at their ends,
+a stiffness 100x the default, time steps at the stable limit, a very tall column.
+
+Each run either settles to a static, physically sensible packing or stops with a clear error
+(ValueError at construction, InstabilityError or NotSettledError naming the knob); none returns
+NaN or runs on silently.  Beds are small (100-300 grains) so each runs in seconds.  The two
+xfail tests record DEM defects found here (reported to the DEM owner, not fixed in this file).
+"""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import fractalpore as fp
+from fractalpore import dem
+from fractalpore.dem.integrate import STABLE_FRACTION
+
+D = 1e-3  # grain diameter (the smallest one where the sizes vary), m
+
+
+def bed(n=100, friction=0.5, restitution=0.5, local_damping=0.7, radii=None, width=6e-3, seed=0, **sim_kw):
+    r = np.full(n, D / 2) if radii is None else np.asarray(radii)
+    x, h = dem.random_cloud(r, width, solid_fraction=0.25, seed=seed)
+    stiffness = sim_kw.pop("stiffness", None)
+    mat = dem.Material(friction=friction, restitution=restitution, local_damping=local_damping, stiffness=stiffness)
+    return dem.Simulation(r, x, box=(width, width, h), material=mat, **sim_kw)
+
+
+def assert_static_and_sound(sim, packing, max_overlap=0.05):
+    """Settled by both criteria, finite, above the floor, overlaps small."""
+    assert packing.meta["kinetic_number"] < packing.meta["tol"]
+    assert packing.meta["unbalanced_force_ratio"] < packing.meta["force_tol"]
+    assert np.all(np.isfinite(sim.positions)) and np.all(np.isfinite(sim.velocities))
+    assert np.all(sim.positions[:, 2] - sim.radii > -0.05 * 2 * sim.radii.min())
+    assert sim.max_overlap() < max_overlap
+
+
+def interior_porosity(p):
+    return p.porosity(p.interior(D))
+
+
+# ------------------------------------------------------------------ friction and restitution
+@pytest.mark.parametrize("restitution, safety", [(0.05, 0.02), (1.0, 0.1)])
+def test_frictionless_and_rough_beds_settle_and_friction_loosens_them(restitution, safety):
+    phi = {}
+    for mu in (0.0, 1.0):
+        sim = bed(friction=mu, restitution=restitution, safety=safety)
+        p = dem.settle(sim, progress=False, max_steps=100_000)
+        assert_static_and_sound(sim, p)
+        phi[mu] = interior_porosity(p)
+    # smooth spheres pack near random close packing, rough ones much looser (Silbert 2010)
+    assert 0.25 < phi[0.0] < 0.38
+    assert 0.36 < phi[1.0] < 0.48
+    assert phi[1.0] > phi[0.0] + 0.04
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "DEM: the default dt = 0.1 t_c ignores the dashpot; at e = 0.05 (damping ratio 1.95) it is unstable: "
+    "with mu = 1 the energy guard trips at step 250, with mu = 0 the bed chatters (R ~ 2.6) and never "
+    "settles, no guard tripping (200,000 steps tried); safety = 0.02 settles both"))
+@pytest.mark.parametrize("mu", [0.0, 1.0])
+def test_strongly_damped_bed_settles_at_the_default_time_step(mu):
+    sim = bed(friction=mu, restitution=0.05)
+    p = dem.settle(sim, progress=False, max_steps=30_000)
+    assert_static_and_sound(sim, p)
+
+
+def test_elastic_frictionless_bed_without_local_damping_stops_with_a_clear_error():
+    # nothing dissipates: the bed can never come to rest, and it must not be reported settled
+    sim = bed(friction=0.0, restitution=1.0, local_damping=0.0)
+    with pytest.raises((dem.NotSettledError, dem.InstabilityError), match="(kinetic number|overlap of)"):
+        dem.settle(sim, progress=False, max_steps=20_000)
+
+
+# ------------------------------------------------------------------ stiffness
+def test_stiffness_100x_the_default_settles_with_100x_smaller_overlaps():
+    soft = bed()
+    p_soft = dem.settle(soft, progress=False)
+    stiff = bed(stiffness=100 * soft.stiffness)
+    assert_allclose(stiff.dt / soft.dt, 0.1, rtol=1e-12)  # dt follows t_c ~ k^(-1/2)
+    p_stiff = dem.settle(stiff, progress=False, max_steps=200_000)
+    assert_static_and_sound(stiff, p_stiff)
+    assert stiff.max_overlap() < soft.max_overlap() / 30
+    assert abs(interior_porosity(p_stiff) - interior_porosity(p_soft)) < 0.03
+
+
+# ------------------------------------------------------------------ time step at the stable limit
+def test_time_step_just_above_the_stable_limit_is_refused():
+    t_c = bed().contact_time
+    with pytest.raises(ValueError, match="above the stable limit"):
+        bed(dt=1.01 * STABLE_FRACTION * t_c)
+
+
+def test_time_step_at_half_the_stable_limit_settles():
+    t_c = bed().contact_time
+    sim = bed(dt=0.5 * STABLE_FRACTION * t_c)
+    assert_static_and_sound(sim, dem.settle(sim, progress=False))
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "DEM: STABLE_FRACTION (0.26 t_c) ignores the dashpot (for e = 0.5 the damped limit is 0.78 of it); "
+    "at 0.99 of it the energy guard trips at step 900, at 0.9 at step 6,450, and 0.6-0.8 do not settle "
+    "in 20,000 steps; only <= 0.5 of it settles"))
+def test_time_step_just_below_the_stable_limit_settles():
+    t_c = bed().contact_time
+    sim = bed(dt=0.99 * STABLE_FRACTION * t_c)
+    assert_static_and_sound(sim, dem.settle(sim, progress=False))
+
+
+# ------------------------------------------------------------------ size ratio and column height
+def test_size_ratio_20_settles_without_fines_tunnelling_or_large_overlaps():
+    g = fp.FractalGradation(2.5, D, 20 * D)
+    r = g.sample(200, seed=1) / 2
+    r[np.argmin(r)], r[np.argmax(r)] = D / 2, 10 * D  # exactly d_max / d_min = 20
+    sim = bed(radii=r, width=2.6 * 20 * D, seed=1)
+    p = dem.settle(sim, progress=False, max_steps=200_000)
+    assert_static_and_sound(sim, p)
+    assert_allclose(p.radii.max() / p.radii.min(), 20.0)
+    # every fine grain stayed in the box above the floor (the smallest contacts are the stiffest)
+    assert np.all(p.centers[:, 2] >= p.radii * 0.9)
+
+
+def test_tall_column_settles_with_bounded_floor_overlap():
+    # 300 grains in a 3 d wide column: a bed about 30 d high; the scene stiffness follows the load
+    sim = bed(n=300, width=3 * D)
+    p = dem.settle(sim, progress=False)
+    assert_static_and_sound(sim, p)
+    assert p.surface_height() > 25 * D
+    assert 0.3 < interior_porosity(p) < 0.5
+
+
+@pytest.mark.slow
+def test_very_tall_column_settles_with_bounded_floor_overlap():
+    # 1,500 grains in a 3 d wide column: about 150 d high, floor pressure 5x the test above
+    sim = bed(n=1500, width=3 * D)
+    p = dem.settle(sim, progress=False)
+    assert_static_and_sound(sim, p)
+    assert p.surface_height() > 120 * D
+    assert 0.3 < interior_porosity(p) < 0.5

@@ -84,9 +84,12 @@ def build_parser() -> argparse.ArgumentParser:
     material.add_argument("--d-min", type=_POSITIVE, default=1e-4,
                           help="smallest grain diameter in metres; sets the unit of pore sizes and suction (default 1e-4)")
     material.add_argument("--seed", type=_SEED, default=0, help="random seed of sampling and packing, >= 0 (default 0)")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    run = sub.add_parser("run", parents=[report, material], help="the main job: pack, image and analyse one material")
+    def sub_parser(name, help, parents):
+        return commands.add_parser(name, help=help, description=help[0].upper() + help[1:] + ".", parents=parents)
+
+    run = sub_parser("run", "the main job: pack, image and analyse one material", [report, material])
     run.add_argument("--size", type=_bounded(2.5, 50.0, low_open=False, high_open=False), default=None,
                      help=f"edge of the imaged interior cube in d_max, 2.5..50 (default {DEFAULT_SIZE:g}, {FULL_SIZE:g} with --full)")
     run.add_argument("--voxels", type=_bounded(8, 2048, low_open=False, high_open=False, kind=int), default=None,
@@ -99,7 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--full", action="store_true", help=f"paper scale: {FULL_VOXELS}^3 image of an interior of {FULL_SIZE:g} d_max (about an hour)")
     run.set_defaults(func=_cmd_run)
 
-    pack = sub.add_parser("pack", parents=[common, material], help="sample a fractal gradation and settle it by DEM into a packing file")
+    pack = sub_parser("pack", "sample a fractal gradation and settle it by DEM into a packing file", [common, material])
     pack.add_argument("--grains", type=_bounded(2, None, low_open=False, kind=int), default=2000, help="number of grains, >= 2 (default 2000)")
     pack.add_argument("--protocol", choices=tuple(PROTOCOLS), default="pfc",
                       help="deposition protocol: pfc (local damping, loose beds as in the study) or liggghts (default pfc)")
@@ -109,7 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     pack.add_argument("--out", type=Path, default=None, help="packing file to write, .h5 (default ./packing.h5, numbered if taken)")
     pack.set_defaults(func=_cmd_pack)
 
-    vox = sub.add_parser("voxelize", parents=[common], help="turn a packing file into a pore image (HDF5, TIFF stack or .npy)")
+    vox = sub_parser("voxelize", "turn a packing file into a pore image (HDF5, TIFF stack or .npy)", [common])
     vox.add_argument("packing", type=Path, help="packing file written by `fractalpore pack` or `run` (.h5)")
     size = vox.add_mutually_exclusive_group()
     size.add_argument("--voxels", type=_bounded(1, 4096, low_open=False, high_open=False, kind=int), default=None,
@@ -123,7 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="image file to write; .h5 (with voxel size), .tif (8-bit stack, 255 = pore) or .npy (default ./pores.h5, numbered if taken)")
     vox.set_defaults(func=_cmd_voxelize)
 
-    analyze = sub.add_parser("analyze", parents=[report], help="analyse a binary pore image (HDF5, TIFF stack or .npy)")
+    analyze = sub_parser("analyze", "analyse a binary pore image (HDF5, TIFF stack or .npy)", [report])
     analyze.add_argument("image", type=Path, help="the image file; True/1/255 = pore, axes x, y, z (TIFF: pages are z)")
     analyze.add_argument("--voxel-size", type=_POSITIVE, default=None,
                          help="voxel edge length in metres (default: from the file; without one, lengths stay in voxels and no SWCC is implied)")
@@ -132,7 +135,7 @@ def build_parser() -> argparse.ArgumentParser:
                          help="grain-size fractal dimension of the material, 0 < D < 3, if known: adds the Eq. 34, 45, 46 rows (default none)")
     analyze.set_defaults(func=_cmd_analyze)
 
-    sw = sub.add_parser("swcc", parents=[report], help="fit SWCC models to a CSV of suction and water content, or to a UNSODA sample")
+    sw = sub_parser("swcc", "fit SWCC models to a CSV of suction and water content, or to a UNSODA sample", [report])
     source = sw.add_mutually_exclusive_group(required=True)
     source.add_argument("csv", type=Path, nargs="?", default=None,
                         help="CSV with two columns: suction (unit --units) and volumetric water content (0..1); a header line is allowed")
@@ -144,7 +147,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help=f"models to fit, any of {', '.join(MODELS)} (default all)")
     sw.set_defaults(func=_cmd_swcc)
 
-    sweep = sub.add_parser("sweep", parents=[common], help="run a grid of (D, mu, seed) materials through the whole chain, resumable")
+    sweep = sub_parser("sweep", "run a grid of (D, mu, seed) materials through the whole chain, resumable", [common])
     sweep.add_argument("--D", type=_D, nargs="+", default=[2.3, 2.5, 2.7], help="fractal dimensions, each 0 < D < 3 (default 2.3 2.5 2.7)")
     sweep.add_argument("--mu", type=_FRICTION, nargs="+", default=[0.3, 0.5], help="friction coefficients, each 0..10 (default 0.3 0.5)")
     sweep.add_argument("--seeds", type=_SEED, nargs="+", default=[0], help="random seeds, each >= 0 (default 0)")
@@ -161,7 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="folder of the cache study.h5 and the table sweep.csv; rerun with the same folder to resume (default ./fractalpore-sweep)")
     sweep.set_defaults(func=_cmd_sweep)
 
-    figs = sub.add_parser("figures", parents=[report], help="make the study's figures (all by default) into a report folder with index.html")
+    figs = sub_parser("figures", "make the study's figures (all by default) into a report folder with index.html", [report])
     figs.add_argument("names", nargs="*", metavar="NAME", help="figures to make, e.g. fig05_mono_porosity (default all; see --list)")
     figs.add_argument("--list", action="store_true", help="list the figures with their titles and exit")
     figs.add_argument("--scale", default="quick",
@@ -207,17 +210,17 @@ def _progress(args) -> bool:
 
 
 def _out_folder(args, default: str = "fractalpore-report") -> Path:
-    from .report import free_folder_name
+    from .report import free_name
 
     # an existing --out is refused by report_folder before any work is done
-    return args.out if args.out is not None else free_folder_name(Path(default))
+    return args.out if args.out is not None else free_name(Path(default))
 
 
 def _out_file(args, default: str, suffixes: tuple[str, ...]) -> Path:
     """The output file: refused when it exists or its folder cannot be written, before any work."""
-    from .report import check_writable_parent, free_folder_name
+    from .report import check_writable_parent, free_name
 
-    out = args.out if args.out is not None else free_folder_name(Path(default))
+    out = args.out if args.out is not None else free_name(Path(default))
     if out.suffix.lower() not in suffixes:
         raise ValueError(f"argument --out: must end in {', '.join(suffixes)}, got {out.name!r}")
     if out.exists():

@@ -24,7 +24,7 @@ __all__ = [
     "report_folder",
     "write_summary",
     "write_html",
-    "free_folder_name",
+    "free_name",
     "check_writable_parent",
     "check_summary",
     "SUMMARY_SCHEMAS",
@@ -33,13 +33,25 @@ __all__ = [
 ]
 
 
-def free_folder_name(base: Path) -> Path:
-    """``base`` if it does not exist yet, else ``base-1``, ``base-2``, ... (nothing is overwritten)."""
+def free_name(base: Path) -> Path:
+    """``base`` if it does not exist yet, else the first free of ``base-1``, ``base-2``, ... (nothing is overwritten).
+
+    A file name keeps its suffix: ``packing.h5`` -> ``packing-1.h5``.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from fractalpore.report import free_name
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> (folder / "packing.h5").touch()
+    >>> free_name(folder / "packing.h5").name, free_name(folder / "report").name
+    ('packing-1.h5', 'report')
+    """
     base = Path(base)
     if not base.exists():
         return base
     k = 1
-    while (candidate := base.with_name(f"{base.name}-{k}")).exists():
+    while (candidate := base.with_name(f"{base.stem}-{k}{base.suffix}")).exists():
         k += 1
     return candidate
 

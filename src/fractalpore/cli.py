@@ -209,11 +209,11 @@ def _progress(args) -> bool:
     return not args.quiet and sys.stderr.isatty()
 
 
-def _out_folder(args, default: str = "fractalpore-report") -> Path:
+def _out_folder(args) -> Path:
     from .report import free_name
 
     # an existing --out is refused by report_folder before any work is done
-    return args.out if args.out is not None else free_name(Path(default))
+    return args.out if args.out is not None else free_name(Path("fractalpore-report"))
 
 
 def _out_file(args, default: str, suffixes: tuple[str, ...]) -> Path:
@@ -601,7 +601,7 @@ def _cmd_figures(args) -> int:
         raise ValueError(f"argument --scale: must be one of {', '.join(SCALES)}, got {scale!r}")
     check_writable_parent(args.cache)
     progress = _progress(args)
-    out = _out_folder(args, "fractalpore-figures")
+    out = _out_folder(args)
     t0 = time.perf_counter()
     with report_folder(out) as folder:
         made, pictures = [], []

@@ -121,3 +121,43 @@ def test_bad_results_and_foreign_caches_are_refused(tmp_path):
         study.sweep(nan_case, [{"x": 1}], tmp_path / "no" / "s.h5", progress=False)
     with pytest.raises(TypeError, match="JSON-serialisable"):
         study.sweep(nan_case, [{"x": np.float32(1)}], tmp_path / "s2.h5", progress=False)
+
+
+def test_real_fractal_sweep_end_to_end_is_cached_and_reused_unchanged(tmp_path, monkeypatch):
+    # two real cases through the whole chain (sample, pack, voxelize 64^3, every metric), kept tiny
+    # by a size ratio of 2 (about 160 grains each)
+    cases = study.grid(D=[2.5, 2.9], mu=[0.5], seed=[0], A=[2.0], size=[2.5], voxels=[64])
+    first = study.sweep(study.fractal_case, cases, tmp_path / "s.h5", progress=False)
+    assert len(first) == 2 and first["D"].tolist() == [2.5, 2.9]
+    assert np.all((first["porosity"] > 0.25) & (first["porosity"] < 0.55))
+    assert_allclose(first["porosity"], first["exact_porosity"], atol=0.01)  # 64^3 image against the exact volume
+    assert np.all((first["D_bc"] > 2.0) & (first["D_bc"] <= 3.0))
+    assert np.all(first["weibull_r2"] > 0.95)
+    assert_allclose(first.curves[0]["pore_cumulative"][-1], 1.0)
+
+    import fractalpore.analysis
+
+    def must_not_run(**kwargs):
+        raise AssertionError("a cached case was recomputed")
+
+    monkeypatch.setattr(fractalpore.analysis, "run_material", must_not_run)
+    again = study.sweep(study.fractal_case, cases, tmp_path / "s.h5", progress=False)
+    assert list(again.columns) == list(first.columns)
+    for name in first.columns:
+        assert_allclose(again[name], first[name], rtol=0, atol=0)
+    for a, b in zip(again.curves, first.curves):
+        assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+
+
+def test_bidisperse_case_realises_the_volume_ratio_and_refuses_an_empty_size():
+    r = study.bidisperse_case(d_r=1.5, c_r=1.0, mu=0.5, seed=0, n=150, margin=0.5)
+    assert r["n_large"] + r["n_small"] == 150
+    # integer counts: c_r is met to within one large grain's share
+    assert abs(r["c_r_realised"] - 1.0) <= 1.0 / r["n_large"] * (1 + r["c_r_realised"])
+    assert 0.3 < r["porosity"] < 0.5 and 0.3 < r["bed_porosity"] < 0.55
+    with pytest.raises(ValueError, match="give 0 large grains"):
+        study.bidisperse_case(d_r=5.0, c_r=0.25, mu=0.5, seed=0, n=100)
+    with pytest.raises(ValueError, match="d_r"):
+        study.bidisperse_case(d_r=0.5, c_r=1.0, mu=0.5, seed=0)
+    with pytest.raises(ValueError, match="no interior"):
+        study.bidisperse_case(d_r=1.0, c_r=1.0, mu=0.5, seed=0, n=20, margin=2.0)

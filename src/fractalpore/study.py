@@ -33,7 +33,7 @@ import numpy as np
 from .io import FileFormatError, atomic_path, open_hdf5
 from ._validation import check_int
 
-__all__ = ["sweep", "StudyTable", "case_key", "fractal_case", "grid"]
+__all__ = ["sweep", "StudyTable", "case_key", "fractal_case", "bidisperse_case", "grid"]
 
 FORMAT = "fractalpore.study"
 FORMAT_VERSION = 1
@@ -113,7 +113,8 @@ def _append_cache(path: Path, key: str, function: Callable, params: dict, result
         with h5py.File(tmp, "a") as f:
             f.attrs["format"] = FORMAT
             f.attrs["format_version"] = FORMAT_VERSION
-            grp = f.require_group("cases").create_group(key)
+            # creation order kept, so that a table read back lists its columns as computed
+            grp = f.require_group("cases").create_group(key, track_order=True)
             grp.attrs["function"] = f"{function.__module__}.{function.__qualname__}"
             grp.attrs["params"] = json.dumps(params, sort_keys=True)
             for name, value in result.items():
@@ -282,3 +283,72 @@ def fractal_case(D: float, mu: float, seed: int, A: float = 8.0, size: float = 3
         "pore_radii_voxels": np.asarray(psd.radii_voxels, float),
         "pore_cumulative": np.asarray(psd.cumulative, float),
     }
+
+
+def bidisperse_case(d_r: float, c_r: float, mu: float, seed: int, n: int = 800, margin: float = 2.0) -> dict:
+    """One bi-dispersed gravity packing (PAPER Figure 1): its porosity f_p(d_r, c_r) at friction mu.
+
+    ``n`` grains of two diameters, the large d_l = 1 mm and the small d_l / ``d_r``, in the
+    volume ratio ``c_r`` = c_l / c_s (Eq. 2-3), dropped as one random cloud and settled with
+    :func:`fractalpore.pack`'s default ``"pfc"`` protocol (same insertion, damping, stiffness
+    rule and static criterion), periodic in x and y with the box width ``fp.pack`` would choose.
+    ``d_r = 1`` is the monodisperse packing whose porosity is phi1 (Figure 5).
+
+    Returns ``porosity`` (exact, in the interior ``margin`` d_l away from floor and free
+    surface; the default 2 d_l is the margin :func:`fractal_case` images with, in d_max, so
+    that phi1 and beta measured here enter Eq. 30 on the same footing as the fractal
+    porosities; a bed of few large grains is too low for it and needs a smaller margin), ``bed_porosity`` (floor to free surface: the
+    whole-specimen value Eq. 31 matches, docs/dem.md), the grain counts, the volume ratio the
+    integer counts realise, the largest overlap (fraction of d_s) and the packing time.
+    """
+    import time
+
+    from ._validation import check_real
+    from .dem import Material, Simulation, random_cloud, settle
+    from .pack import PROTOCOLS
+
+    d_r = check_real("d_r", d_r, 1.0)
+    c_r = check_real("c_r", c_r, 0.0, low_inclusive=False)
+    mu = check_real("mu", mu, 0.0)
+    n = check_int("n", n, 2)
+    margin = check_real("margin", margin, 0.0)
+    d_large = 1e-3
+    d_small = d_large / d_r
+    # c_r = n_l d_l^3 / (n_s d_s^3), so the large grains are a share c_r / (c_r + d_r^3) of the count
+    n_large = int(round(n * c_r / (c_r + d_r**3)))
+    if not 1 <= n_large <= n - 1:
+        raise ValueError(
+            f"n = {n} grains at d_r = {d_r:g}, c_r = {c_r:g} give {n_large} large grains: both sizes need at "
+            f"least one grain; raise `n` (above {int(np.ceil(max(c_r + d_r**3, (c_r + d_r**3) / c_r)))})"
+        )
+    radii = 0.5 * np.concatenate([np.full(n_large, d_large), np.full(n - n_large, d_small)])
+    params = PROTOCOLS["pfc"]
+    solid = float(np.pi / 6.0 * (8.0 * radii**3).sum())
+    width = max((solid / 0.6) ** (1.0 / 3.0), 2.5 * d_large)
+    t0 = time.perf_counter()
+    positions, height = random_cloud(radii, width, solid_fraction=params["insertion_fraction"], seed=seed)
+    material = Material(restitution=params["restitution"], friction=mu, local_damping=params["local_damping"])
+    sim = Simulation(radii, positions, box=(width, width, height), periodic=(True, True, False), material=material,
+                     gravity=(0.0, 0.0, -9.81))
+    packing = settle(sim, progress=False, meta={"protocol": {"name": "pfc", **params}, "seed": seed})
+    elapsed = time.perf_counter() - t0
+    bed = ((0.0, width), (0.0, width), (0.0, packing.surface_height()))
+    return {
+        "porosity": packing.porosity(_interior(packing, margin * d_large, f"n = {n}, d_r = {d_r:g}, c_r = {c_r:g}")),
+        "bed_porosity": packing.porosity(bed),
+        "n_large": n_large,
+        "n_small": n - n_large,
+        "c_r_realised": n_large / ((n - n_large) / d_r**3),
+        "max_overlap": float(packing.meta["max_overlap_over_dmin"]),
+        "time_pack": elapsed,
+    }
+
+
+def _interior(packing, margin: float, what: str) -> np.ndarray:
+    try:
+        return packing.interior(margin)
+    except ValueError:
+        raise ValueError(
+            f"the bed of {what} is only {packing.surface_height() / margin:.2f} margins high: it has no interior "
+            f"`margin` away from floor and surface; give more grains `n` or a smaller `margin`"
+        ) from None

@@ -21,6 +21,16 @@ from typing import Callable
 import numpy as np
 
 RESULTS = Path(__file__).resolve().parent / "results"
+#: Environment variable naming another results folder (``python -m benchmarks --quick`` sets it,
+#: so that a smoke run never overwrites the committed results).
+RESULTS_ENV = "FRACTALPORE_BENCH_RESULTS"
+
+
+def results_dir() -> Path:
+    """The folder results are written to: ``$FRACTALPORE_BENCH_RESULTS`` if set, else results/."""
+    path = Path(os.environ.get(RESULTS_ENV, RESULTS))
+    path.mkdir(parents=True, exist_ok=True)
+    return path
 
 
 def machine() -> dict:
@@ -51,6 +61,9 @@ def machine() -> dict:
         "numba": numba.__version__,
         "numba_threads": numba.get_num_threads(),
         "fractalpore": fractalpore.__version__,
+        **{name: package_version(name) for name in ("scipy", "edt", "h5py")},
+        # the machine is shared: above its core count the timings are inflated by other work
+        "load_average_1min": round(os.getloadavg()[0], 2),
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
     }
 
@@ -65,6 +78,61 @@ def median_time(fn: Callable[[], object], repeats: int = 5, warmup: int = 1) -> 
         fn()
         times.append(time.perf_counter() - t0)
     return float(np.median(times)), times
+
+
+def package_version(dist: str) -> str:
+    """Installed version of a distribution, or "not installed"."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version(dist)
+    except PackageNotFoundError:
+        return "not installed"
+
+
+def alternate(fns: dict[str, Callable[[], object]], repeats: int = 3, warmup: int = 1) -> dict[str, dict]:
+    """Time several functions A B A B ... in the same process: {name: {"median_s", "runs_s"}}.
+
+    Each gets ``warmup`` untimed calls first (compilation, caches), then the rounds alternate,
+    so that a change of machine load during the run falls on every contender alike; compare
+    them by the ratio of medians.
+    """
+    for fn in fns.values():
+        for _ in range(warmup):
+            fn()
+    runs: dict[str, list[float]] = {name: [] for name in fns}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            runs[name].append(time.perf_counter() - t0)
+    return {name: {"median_s": float(np.median(t)), "runs_s": t} for name, t in runs.items()}
+
+
+def peak_memory_gib(fn: Callable[[], object]) -> tuple[object, float]:
+    """Run ``fn()`` and return (its result, the peak resident memory it added, GiB).
+
+    Linux only: the process's high-water mark is reset (``/proc/self/clear_refs``) before the
+    call and read after, so memory that numba kernels or numpy allocate and free inside the
+    call is counted, which tracemalloc does not see.
+    """
+    def status(key):
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith(key):
+                    return int(line.split()[1]) / 2**20
+        raise KeyError(key)
+
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")
+    before = status("VmRSS")
+    out = fn()
+    return out, max(status("VmHWM") - before, 0.0)
+
+
+def loglog_slope(x, y) -> float:
+    """Least-squares slope of ln y against ln x (the exponent of a cost law y ~ x^slope)."""
+    return float(np.polyfit(np.log(np.asarray(x, float)), np.log(np.asarray(y, float)), 1)[0])
 
 
 def ensure_peer(module: str, pip_name: str | None = None):
@@ -86,16 +154,17 @@ def peak_rss_gib() -> float:
 
 def write_results(topic: str, data: dict, markdown: str) -> Path:
     """Write results/<topic>.json and results/<topic>.md (the machine named at the top)."""
-    RESULTS.mkdir(exist_ok=True)
+    out = results_dir()
     info = machine()
     payload = {"topic": topic, "machine": info, **data}
-    (RESULTS / f"{topic}.json").write_text(json.dumps(payload, indent=2, default=float) + "\n")
+    (out / f"{topic}.json").write_text(json.dumps(payload, indent=2, default=float) + "\n")
     head = (
         f"# {topic}\n\nMeasured {info['date']} on {info['cpu']} ({info['cores']} cores, "
         f"{info['memory_gib']} GiB), Python {info['python']}, numpy {info['numpy']}, numba {info['numba']} "
-        f"({info['numba_threads']} threads), fractalpore {info['fractalpore']}.\n\n"
+        f"({info['numba_threads']} threads), scipy {info['scipy']}, edt {info['edt']}, fractalpore {info['fractalpore']}; "
+        f"1-minute load average {info['load_average_1min']} when written.\n\n"
     )
-    path = RESULTS / f"{topic}.md"
+    path = out / f"{topic}.md"
     path.write_text(head + markdown.strip() + "\n")
     return path
 
@@ -110,3 +179,34 @@ def table(header: list[str], rows: list[list]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in rows]
     return "\n".join(lines)
+
+
+WORK = Path(__file__).resolve().parent / "_work"
+
+
+def settled_bed(n_grains: int = 4308):
+    """The settled fractal bed the image benchmarks share, made once and kept in benchmarks/_work/.
+
+    D = 2.5, A = 8 (d_min = 0.1 mm), mu = 0.5, fp.pack defaults, 3 d_max wide (the recipe of
+    bench_voxelize's accuracy run, whose cache file this is); the DEM, not the imaging, is the
+    cost.  Returns (packing, region): the region is the interior 2 d_max away from the floor
+    and the free surface, cut to a cube of the box width (24 d_min), so that n voxels along an
+    edge make an n^3 image.
+    """
+    import fractalpore as fp
+
+    cache = WORK / f"voxelize_packing_{n_grains}.h5"
+    if cache.exists():
+        packing = fp.Packing.load(cache)
+    else:
+        g = fp.FractalGradation(2.5, 1e-4, 8e-4)
+        packing = fp.pack(g, n=n_grains, friction=0.5, seed=0, width=3 * g.d_max, progress=False)
+        WORK.mkdir(exist_ok=True)
+        packing.save(cache)
+    d_max = packing.meta["gradation"]["d_max"]
+    region = packing.interior(2 * d_max)
+    edge = region[0, 1] - region[0, 0]
+    if region[2, 1] - region[2, 0] < edge:
+        raise ValueError(f"the bed's interior is lower than its width ({edge:g}): a cube does not fit")
+    region[2, 1] = region[2, 0] + edge
+    return packing, region

@@ -27,7 +27,7 @@ import numpy as np
 import fractalpore as fp
 from fractalpore import metrics
 
-from ._common import ensure_peer, median_time, peak_rss_gib, table, write_results
+from ._common import alternate, ensure_peer, median_time, peak_rss_gib, table, write_results
 
 TARGET_POROSITY = 0.44
 
@@ -164,24 +164,48 @@ def measure(im: np.ndarray, repeats: int, peers: bool) -> dict:
     if not peers:
         return res
 
-    # plain numpy references, checked against ours
+    # plain numpy references and peers, checked against ours
     counts = numpy_box_counts(im, pow2)
     assert np.array_equal(counts, bc.counts), "numpy box counts differ"
-    res["numpy_box_counting_s"], _ = median_time(lambda: numpy_box_counts(im, pow2), max(1, repeats // 2), 0)
     ref = numpy_lacunarity(im, pow2_r)
     res["lacunarity_max_rel_diff_vs_numpy"] = float(np.max(np.abs(ref / lac.values - 1)))
-    res["numpy_lacunarity_pow2_r_s"], _ = median_time(lambda: numpy_lacunarity(im, pow2_r), 1, 0)
-
     ps = ensure_peer("porespy")
-    res["porespy_boxcount_s"], _ = median_time(lambda: ps.metrics.boxcount(im), 1, 0)
     res["porespy_boxcount_sizes"] = ps.metrics.boxcount(im).size.tolist()
-
     sigma = suc.values[suc.direction.index("z+")]
-    for name, flood in (("scipy", flooded_scipy), ("cc3d", flooded_cc3d), ("porespy", flooded_porespy)):
+    floods = {"scipy": flooded_scipy, "cc3d": flooded_cc3d, "porespy": flooded_porespy}
+    for name, flood in floods.items():
         f = flood(im)
         diff = max(abs(succolarity_from_flooded(f, b) - s) for b, s in zip(suc.sizes.tolist(), sigma) if n % b == 0)
         assert diff < 1e-12, f"{name} flood gives another succolarity ({diff})"
-        res[f"{name}_flood_one_face_s"], _ = median_time(lambda: flood(im), 1, 0)
+
+    # each comparison timed A B A B in one run (warm: every contender ran above), so that a
+    # change of load on the shared machine falls on ours and the peer alike; ratios of medians
+    rounds = max(2, repeats // 2)
+    res["alternated"] = {
+        "box counting": alternate({"ours": lambda: metrics.box_counting(im), "numpy": lambda: numpy_box_counts(im, pow2),
+                                   "porespy": lambda: ps.metrics.boxcount(im)}, rounds, warmup=0),
+        "lacunarity (6 r)": alternate({"ours": lambda: metrics.lacunarity(im, pow2_r, progress=False),
+                                       "numpy": lambda: numpy_lacunarity(im, pow2_r)}, rounds, warmup=0),
+        "succolarity": alternate({"ours z+": lambda: metrics.succolarity(im, direction="z+"),
+                                  "ours six": lambda: metrics.succolarity(im, direction="all"),
+                                  **{f"{name} flood": (lambda flood=flood: flood(im)) for name, flood in floods.items()}},
+                                 rounds, warmup=0),
+    }
+    alt = {k: {name: v["median_s"] for name, v in d.items()} for k, d in res["alternated"].items()}
+    res["numpy_box_counting_s"] = alt["box counting"]["numpy"]
+    res["porespy_boxcount_s"] = alt["box counting"]["porespy"]
+    res["numpy_lacunarity_pow2_r_s"] = alt["lacunarity (6 r)"]["numpy"]
+    for name in floods:
+        res[f"{name}_flood_one_face_s"] = alt["succolarity"][f"{name} flood"]
+    res["ratios"] = {
+        "box counting vs numpy": alt["box counting"]["numpy"] / alt["box counting"]["ours"],
+        "box counting vs porespy": alt["box counting"]["porespy"] / alt["box counting"]["ours"],
+        "lacunarity (6 r) vs numpy": alt["lacunarity (6 r)"]["numpy"] / alt["lacunarity (6 r)"]["ours"],
+        "succolarity z+ vs scipy flood": alt["succolarity"]["scipy flood"] / alt["succolarity"]["ours z+"],
+        "6 directions vs porespy 1 face": alt["succolarity"]["porespy flood"] / alt["succolarity"]["ours six"],
+        "6 directions vs cc3d 1 face": alt["succolarity"]["cc3d flood"] / alt["succolarity"]["ours six"],
+    }
+    res["alternation_rounds"] = rounds
     res["peak_rss_after_peers_gib"] = peak_rss_gib()
     return res
 
@@ -206,22 +230,13 @@ def report(all_res: dict) -> str:
             "(`metrics.boxcount` with its own 10 log-spaced sizes from 10 voxels, counting boxes holding",
             "both phases; `filters.trim_disconnected_voxels` for the flood) and cc3d (labelling + isin).", "",
             table(["image", "metric", "fractalpore (s)", "numpy ref (s)", "peer (s)", "target (s)"], rows), ""]
-    ratio_rows = []
-    for n, r in all_res.items():
-        if "numpy_box_counting_s" not in r:
-            continue
-        ratio_rows.append([f"{n}^3", r["numpy_box_counting_s"] / r["box_counting_s"],
-                           r["porespy_boxcount_s"] / r["box_counting_s"],
-                           r["numpy_lacunarity_pow2_r_s"] / r["lacunarity_pow2_r_s"],
-                           r["scipy_flood_one_face_s"] / r["succolarity_one_s"],
-                           r["porespy_flood_one_face_s"] / r["succolarity_six_s"],
-                           r["cc3d_flood_one_face_s"] / r["succolarity_six_s"]])
+    ratio_rows = [[f"{n}^3", r["alternation_rounds"]] + list(r["ratios"].values()) for n, r in all_res.items() if "ratios" in r]
     if ratio_rows:
-        text += ["Speed-ups (peer time / fractalpore time; the flood peers give one face only, compared",
-                 "with fractalpore's one direction for scipy and with all six directions for porespy and cc3d):", "",
-                 table(["image", "box counting vs numpy", "box counting vs porespy", "lacunarity (6 r) vs numpy",
-                        "succolarity z+ vs scipy flood", "6 directions vs porespy 1 face", "6 directions vs cc3d 1 face"],
-                       ratio_rows), ""]
+        names = list(next(r for r in all_res.values() if "ratios" in r)["ratios"])
+        text += ["Speed-ups (peer time / fractalpore time, medians of rounds in which ours and the peers ran",
+                 "alternately, A B A B, in the same process; the flood peers give one face only, compared with",
+                 "fractalpore's one direction for scipy and with all six directions for porespy and cc3d):", "",
+                 table(["image", "rounds"] + names, ratio_rows), ""]
     text += ["Checks in the same run: box counts equal the numpy reference exactly; the lacunarity equals the",
              "numpy summed-volume table to the relative difference given in the JSON; the succolarity z+ from",
              "each peer's flooded set equals fractalpore's to 1e-12.", ""]

@@ -32,7 +32,7 @@ import fractalpore as fp
 from fractalpore.metrics._maxballs import paint_largest_balls
 from fractalpore.metrics._poresize import _ball_tables
 
-from ._common import ensure_peer, median_time, table, write_results
+from ._common import alternate, ensure_peer, median_time, table, write_results
 
 POROSITY = 0.44
 STEPS = (1.0, 0.5, 0.25)
@@ -101,6 +101,7 @@ def main(argv=None):
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-legacy", action="store_true", help="leave out porespy's exact-radii path (minutes)")
+    ap.add_argument("--peer-rounds", type=int, default=2, help="A B A B rounds of ours against each peer")
     ap.add_argument("--memory-child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.memory_child:
@@ -151,31 +152,34 @@ def main(argv=None):
                             im, exact, exact_psd, t_exact))
         print(rows[-1], flush=True)
 
-    # peers, each in the same run
+    # peers in the same run, timed A B A B with our exact map (each contender alternates with
+    # ours, so a change of load on the shared machine falls on both); "time / ours" is then the
+    # ratio of the medians of those rounds
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ps = ensure_peer("porespy")
         lt = ensure_peer("localthickness")
-        t0 = time.perf_counter()
-        m = ps.filters.local_thickness(im)  # default: method="bf", every whole-number radius
-        rows.append(compare("porespy local_thickness (default, integer radii)", time.perf_counter() - t0,
-                            m, im, exact, exact_psd, t_exact))
-        print(rows[-1], flush=True)
+        peers = {
+            # default: method="bf", every whole-number radius
+            "porespy local_thickness (default, integer radii)": lambda: ps.filters.local_thickness(im),
+            "localthickness (Dahl & Dahl 2023)": lambda: lt.local_thickness(im),
+        }
+        timing = alternate({"ours": lambda: fp.metrics.pore_size_map(im), **peers}, args.peer_rounds, warmup=0)
+        for name, fn in peers.items():
+            rows.append(compare(name, timing[name]["median_s"], fn(), im, exact, exact_psd, timing["ours"]["median_s"]))
+            rows[-1]["alternated_runs_s"] = {"ours": timing["ours"]["runs_s"], "peer": timing[name]["runs_s"]}
+            print(rows[-1], flush=True)
         if not args.skip_legacy:
             # every distinct EDT value, largest first (sizes=None sorts them smallest first and
-            # returns 1 everywhere)
+            # returns 1 everywhere); 80x ours at 512^3, so one round: ours, then it
             sizes = np.sqrt(np.unique(edt.edtsq(im, parallel=threads)[im]))[::-1]
-            t0 = time.perf_counter()
+            legacy = alternate({"ours": lambda: fp.metrics.pore_size_map(im),
+                                "legacy": lambda: ps.filters.local_thickness(im, method="legacy", sizes=sizes)}, 1, warmup=0)
             m = ps.filters.local_thickness(im, method="legacy", sizes=sizes)
-            rows.append(compare("porespy local_thickness legacy, every EDT value", time.perf_counter() - t0,
-                                m, im, exact, exact_psd, t_exact))
+            rows.append(compare("porespy local_thickness legacy, every EDT value", legacy["legacy"]["median_s"],
+                                m, im, exact, exact_psd, legacy["ours"]["median_s"]))
             print(rows[-1], flush=True)
-        t0 = time.perf_counter()
-        m = lt.local_thickness(im)
-        rows.append(compare("localthickness (Dahl & Dahl 2023)", time.perf_counter() - t0,
-                            m, im, exact, exact_psd, t_exact))
-        print(rows[-1], flush=True)
-        del m
+            del m
 
     versions = {"porespy": ps.__version__, "localthickness": _version("localthickness"), "edt": _version("edt")}
     header = ["method", "s", "time / ours", "max |dF|", "voxels differing", "mean |dr| (vox)", "mean r (vox)",

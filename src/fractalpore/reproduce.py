@@ -1,0 +1,933 @@
+"""Every figure of Liu & Jeng (2019) from the public API: one short function per figure.
+
+``FIGURES`` maps each figure's name, in the paper's order, to a :class:`Figure` whose
+``make(scale, out, seed=0, progress=False)`` computes what the figure shows, writes its PNG(s)
+and the data behind them (CSV or JSON) into ``out`` and returns their paths.  The DEM and
+image work goes through :func:`fractalpore.study.sweep` with one cache file in ``out``
+(``study_cache.h5``, or the ``cache=`` path), so figures that show the same packings share
+them and making every figure computes each case once; a killed run resumes where it stopped.
+
+Scales (:data:`SCALES`): ``"quick"`` (tiny beds and 64^3 images, a minute or two a figure on
+two cores: the examples' default and the tests'), ``"medium"`` (the scale of
+docs/reproduction.md: beds of about 1,000 grains, 128^3 images, three seeds) and ``"full"``
+(the paper's: 512^3 images, D 2.1..2.9 and mu 0..0.7 in steps of 0.1; hours of DEM).
+
+matplotlib is imported inside the plotting code only, so importing this module is cheap.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from . import fit, study, theory
+from ._fitting import FitError, r_squared
+from ._validation import check_choice, check_int
+
+__all__ = ["Figure", "FIGURES", "Scale", "SCALES", "beta_from_slope", "fit_phi1_law", "Eq30Comparison",
+           "compare_eq30"]
+
+CACHE_NAME = "study_cache.h5"
+
+
+@dataclass(frozen=True)
+class Scale:
+    """The size of every computation behind the figures at one scale.
+
+    Attributes
+    ----------
+    name : str
+    A, size, voxels : float, float, int
+        Fractal packings (:func:`fractalpore.study.fractal_case`): size ratio d_max / d_min,
+        edge of the imaged interior in d_max, and of the image in voxels.
+    D, mu : tuple of float
+        The study grid of grain-size fractal dimensions and friction coefficients.
+    seeds : int
+        Seeds per case (seed, seed + 1, ...); the figures show the mean and the spread.
+    spread : tuple of (D, mu) or None
+        The fractal cases that get all ``seeds`` seeds, the others one; None: every case.
+        The bi-dispersed packings, a few seconds each, always get every seed.
+    n_bidisperse : int
+        Grains of each bi-dispersed packing (:func:`fractalpore.study.bidisperse_case`).
+    beta_d_r : tuple of float
+        Size ratios at c_r = 1 whose porosity slope at d_r = 1 is beta (Figure 6); d_r = 1
+        is the monodisperse packing of Figure 5.
+    map_d_r, map_c_r : tuple of float
+        The grid of the bi-dispersed porosity map (Figure 1b), at friction ``map_mu``.
+    map_margin : float
+        Interior margin of the map's packings, in large-grain diameters (a bed of few large
+        grains is too low for the 2 d_l of the beta packings).
+    """
+
+    name: str
+    A: float
+    size: float
+    voxels: int
+    D: tuple
+    mu: tuple
+    seeds: int
+    spread: tuple | None
+    n_bidisperse: int
+    beta_d_r: tuple
+    map_d_r: tuple
+    map_c_r: tuple
+    map_mu: float
+    map_margin: float
+
+    def to_dict(self) -> dict:
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(self).items()}
+
+    def seeds_of(self, D: float, mu: float, seed: int) -> list[int]:
+        """The seeds of the fractal case (D, mu), starting at ``seed``."""
+        every = self.spread is None or (float(D), float(mu)) in self.spread
+        return list(range(seed, seed + (self.seeds if every else 1)))
+
+
+SCALES = {
+    "quick": Scale("quick", A=4.0, size=2.5, voxels=64, D=(2.1, 2.5, 2.9), mu=(0.0, 0.5, 0.7), seeds=1, spread=None,
+                   n_bidisperse=400, beta_d_r=(1.0, 1.2, 1.4), map_d_r=(1.0, 1.5, 2.0), map_c_r=(0.5, 1.0, 2.0),
+                   map_mu=0.5, map_margin=1.0),
+    "medium": Scale("medium", A=4.0, size=3.0, voxels=128, D=(2.1, 2.3, 2.5, 2.7, 2.9), mu=(0.0, 0.1, 0.3, 0.5, 0.7),
+                    seeds=3, spread=((2.1, 0.0), (2.1, 0.5), (2.5, 0.0), (2.5, 0.5), (2.9, 0.0), (2.9, 0.5)),
+                    n_bidisperse=1500, beta_d_r=(1.0, 1.1, 1.2, 1.3, 1.4), map_d_r=(1.0, 1.5, 2.0, 3.0),
+                    map_c_r=(0.25, 0.5, 1.0, 2.0, 4.0), map_mu=0.5, map_margin=1.0),
+    "full": Scale("full", A=8.0, size=4.0, voxels=512, D=tuple(np.round(np.arange(2.1, 2.95, 0.1), 1).tolist()),
+                  mu=tuple(np.round(np.arange(0.0, 0.75, 0.1), 1).tolist()), seeds=3, spread=None,
+                  n_bidisperse=10000,
+                  beta_d_r=(1.0, 1.05, 1.1, 1.15, 1.2, 1.25, 1.3), map_d_r=(1.0, 1.5, 2.0, 3.0, 4.0, 5.0),
+                  map_c_r=(0.25, 0.5, 1.0, 2.0, 4.0), map_mu=0.5, map_margin=2.0),
+}
+
+
+def _scale(scale) -> Scale:
+    if isinstance(scale, Scale):
+        return scale
+    return SCALES[check_choice("scale", scale, tuple(SCALES))]
+
+
+# ---------------------------------------------------------------------------- the cases
+
+
+def fractal_cases(sc: Scale, seed: int, D=None, mu=None) -> list[dict]:
+    """Cases of :func:`fractalpore.study.fractal_case` over (D, mu), each with its seeds (:meth:`Scale.seeds_of`)."""
+    return [{"D": d, "mu": m, "seed": s, "A": sc.A, "size": sc.size, "voxels": sc.voxels}
+            for d in (sc.D if D is None else D) for m in (sc.mu if mu is None else mu) for s in sc.seeds_of(d, m, seed)]
+
+
+def beta_cases(sc: Scale, seed: int, mu=None, d_r=None) -> list[dict]:
+    """Bi-dispersed packings at c_r = 1 over d_r and mu (Figures 5 and 6), margin 2 d_l."""
+    return study.grid(d_r=list(sc.beta_d_r if d_r is None else d_r), c_r=[1.0], mu=list(sc.mu if mu is None else mu),
+                      seed=list(range(seed, seed + sc.seeds)), n=[sc.n_bidisperse], margin=[2.0])
+
+
+def map_cases(sc: Scale, seed: int) -> list[dict]:
+    """The bi-dispersed porosity map's packings (Figure 1b), one seed.
+
+    At d_r = 1 both sizes are the same grain, so f_p(1, c_r) = phi1 for every c_r: one
+    packing stands for that row.
+    """
+    cases = [{"d_r": 1.0, "c_r": 1.0}] + [{"d_r": d, "c_r": c} for d in sc.map_d_r if d != 1.0 for c in sc.map_c_r]
+    return [{**c, "mu": sc.map_mu, "seed": seed, "n": sc.n_bidisperse, "margin": sc.map_margin} for c in cases]
+
+
+# ------------------------------------------------------------------ the pure pieces
+
+
+@dataclass(frozen=True)
+class BetaFit:
+    """beta = d f_p / d d_r at d_r = c_r = 1 (PAPER Figure 6), from a straight line.
+
+    Attributes
+    ----------
+    beta : float
+        Slope of the porosity against d_r.
+    intercept : float
+        The line's porosity at d_r = 1 (an estimate of phi1).
+    stderr : float
+        Standard error of the slope (ordinary least squares).
+    r2 : float
+    n : int
+        Points fitted.
+    """
+
+    beta: float
+    intercept: float
+    stderr: float
+    r2: float
+    n: int
+
+    def to_dict(self) -> dict:
+        return dict(vars(self))
+
+
+def beta_from_slope(d_r, f_p) -> BetaFit:
+    """Fit f_p = phi1 + beta (d_r - 1) to bi-dispersed porosities at c_r = 1 (Figure 6).
+
+    Parameters
+    ----------
+    d_r : array_like
+        Size ratios d_l / d_s >= 1 near 1, at least two distinct (repeats are seeds).
+    f_p : array_like
+        Porosity of each packing, in (0, 1).
+
+    Returns
+    -------
+    BetaFit
+
+    Examples
+    --------
+    >>> from fractalpore import reproduce
+    >>> b = reproduce.beta_from_slope([1.0, 1.1, 1.2, 1.3], [0.44, 0.435, 0.43, 0.425])
+    >>> round(b.beta, 6), round(b.intercept, 6)
+    (-0.05, 0.44)
+    """
+    from ._validation import as_finite_array
+
+    d_r = as_finite_array("d_r", d_r, ndim=1)
+    f_p = as_finite_array("f_p", f_p, shape=(d_r.size,))
+    if np.any(d_r < 1):
+        raise ValueError("`d_r` (size ratio d_l / d_s) must be >= 1")
+    if np.any((f_p <= 0) | (f_p >= 1)):
+        raise ValueError("`f_p` must be porosities in (0, 1)")
+    if np.unique(d_r).size < 2:
+        raise ValueError("`d_r` needs at least two distinct size ratios to give a slope")
+    x = d_r - 1.0
+    beta, intercept = np.polyfit(x, f_p, 1)
+    fitted = intercept + beta * x
+    dof = d_r.size - 2  # two points fix the line and leave no spread to estimate its error from
+    sxx = float(np.sum((x - x.mean()) ** 2))
+    stderr = float(np.sqrt(np.sum((f_p - fitted) ** 2) / dof / sxx)) if dof > 0 else float("inf")
+    return BetaFit(float(beta), float(intercept), stderr, r_squared(f_p, fitted), int(d_r.size))
+
+
+@dataclass(frozen=True)
+class Phi1LawFit:
+    """phi1 = arctan(a mu + b) - c, the form of PAPER Eq. 31, refitted (a, b, c, R^2)."""
+
+    a: float
+    b: float
+    c: float
+    r2: float
+    rmse: float
+
+    def predict(self, mu):
+        return np.arctan(self.a * np.asarray(mu, float) + self.b) - self.c
+
+    def to_dict(self) -> dict:
+        return dict(vars(self))
+
+
+def fit_phi1_law(mu, phi1) -> Phi1LawFit:
+    """Fit the monodisperse porosity against friction by Eq. 31's form, started from its coefficients.
+
+    Parameters
+    ----------
+    mu : array_like
+        Friction coefficients >= 0, at least four points and three distinct values.
+    phi1 : array_like
+        Monodisperse porosity of each packing, in (0, 1).
+
+    Raises
+    ------
+    FitError
+        When the least-squares solver does not converge.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fractalpore import reproduce, theory
+    >>> mu = np.array([0.0, 0.1, 0.3, 0.5, 0.7])
+    >>> f = reproduce.fit_phi1_law(mu, theory.phi1_from_friction(mu))
+    >>> bool(f.r2 > 0.999999), bool(np.allclose(f.predict(mu), theory.phi1_from_friction(mu), atol=1e-6))
+    (True, True)
+    """
+    from scipy.optimize import least_squares
+
+    from ._validation import as_finite_array
+
+    mu = as_finite_array("mu", mu, ndim=1)
+    phi1 = as_finite_array("phi1", phi1, shape=(mu.size,))
+    if np.any(mu < 0) or np.any((phi1 <= 0) | (phi1 >= 1)):
+        raise ValueError("`mu` must be >= 0 and `phi1` porosities in (0, 1)")
+    if mu.size < 4 or np.unique(mu).size < 3:
+        raise ValueError("fit_phi1_law needs at least four packings at three distinct frictions (three parameters)")
+
+    def residual(p):
+        return np.arctan(p[0] * mu + p[1]) - p[2] - phi1
+
+    res = least_squares(residual, [63.0, 11.2, 1.1], x_scale="jac")
+    if not res.success or not np.all(np.isfinite(res.x)):
+        raise FitError(f"the Eq. 31 refit did not converge: {res.message}")
+    fitted = residual(res.x) + phi1
+    return Phi1LawFit(*map(float, res.x), r2=r_squared(phi1, fitted), rmse=float(np.sqrt(np.mean((fitted - phi1) ** 2))))
+
+
+@dataclass(frozen=True)
+class Eq30Comparison:
+    """Measured fractal porosities against Eq. 30 with phi1 and beta from the bi-dispersed packings.
+
+    Attributes
+    ----------
+    predicted : ndarray
+        Eq. 30 for each packing, with the phi1 and beta of its friction.
+    failure_region : ndarray of bool
+        The packings where the study says Eq. 30 fails: mu < 0.3 and D > 2.6.
+    r2, rmse : float
+        Of the measured porosities against ``predicted``, over every packing.
+    r2_valid, rmse_valid : float
+        The same outside the failure region.
+    bias_failure, bias_valid : float
+        Mean of measured - predicted inside and outside the failure region (nan where
+        the region holds no packing).
+    """
+
+    predicted: np.ndarray
+    failure_region: np.ndarray
+    r2: float
+    rmse: float
+    r2_valid: float
+    rmse_valid: float
+    bias_failure: float
+    bias_valid: float
+
+    def to_dict(self) -> dict:
+        return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in vars(self).items()}
+
+
+def compare_eq30(D, mu, A, phi, phi1_of_mu: dict, beta_of_mu: dict) -> Eq30Comparison:
+    """Eq. 30 against measured porosities, overall and outside the study's failure region.
+
+    Parameters
+    ----------
+    D, mu : array_like
+        Fractal dimension and friction of each packing.
+    A : float
+        Size ratio d_max / d_min shared by the packings.
+    phi : array_like
+        Measured porosity of each packing.
+    phi1_of_mu, beta_of_mu : dict
+        phi1 and beta for every friction in ``mu`` (Figures 5 and 6).
+
+    Examples
+    --------
+    >>> from fractalpore import reproduce, theory
+    >>> phi = theory.fractal_porosity([2.1, 2.5, 2.9], 4.0, 0.44, -0.05)
+    >>> c = reproduce.compare_eq30([2.1, 2.5, 2.9], [0.5] * 3, 4.0, phi, {0.5: 0.44}, {0.5: -0.05})
+    >>> round(c.rmse, 12), c.failure_region.any()
+    (0.0, False)
+    """
+    from ._validation import as_finite_array
+
+    D = as_finite_array("D", D, ndim=1)
+    mu = as_finite_array("mu", mu, shape=(D.size,))
+    phi = as_finite_array("phi", phi, shape=(D.size,))
+    frictions = {float(m) for m in mu}
+    missing = sorted((frictions - set(map(float, phi1_of_mu))) | (frictions - set(map(float, beta_of_mu))))
+    if missing:
+        raise ValueError(f"`phi1_of_mu` and `beta_of_mu` need every friction of `mu`; missing {missing}")
+    predicted = np.array([theory.fractal_porosity(d, A, phi1_of_mu[float(m)], beta_of_mu[float(m)]) for d, m in zip(D, mu)])
+    failure = (mu < 0.3) & (D > 2.6)
+    valid = ~failure
+
+    def stats(mask):
+        if np.count_nonzero(mask) < 2:
+            return float("nan"), float("nan")
+        return r_squared(phi[mask], predicted[mask]), float(np.sqrt(np.mean((phi[mask] - predicted[mask]) ** 2)))
+
+    r2, rmse = stats(np.ones_like(failure))
+    r2_valid, rmse_valid = stats(valid)
+    def bias(mask):
+        return float(np.mean(phi[mask] - predicted[mask])) if mask.any() else float("nan")
+
+    return Eq30Comparison(predicted, failure, r2, rmse, r2_valid, rmse_valid, bias(failure), bias(valid))
+
+
+# ------------------------------------------------------------------ shared machinery
+
+
+def _sweep(function, cases, out: Path, cache, progress: bool) -> study.StudyTable:
+    return study.sweep(function, cases, out / CACHE_NAME if cache is None else Path(cache), progress=progress)
+
+
+def _groups(table: study.StudyTable, keys: tuple) -> dict[tuple, np.ndarray]:
+    """Row indices of each distinct combination of ``keys`` (the seeds of one case), in first-seen order."""
+    out: dict[tuple, list] = {}
+    for i in range(len(table)):
+        out.setdefault(tuple(float(table[k][i]) for k in keys), []).append(i)
+    return {k: np.asarray(v) for k, v in out.items()}
+
+
+def _seed_stats(table, keys: tuple, column) -> tuple[list, np.ndarray, np.ndarray]:
+    """Per case (``keys``), the mean and the standard deviation over its seeds (0 for one seed).
+
+    ``column`` is a column name or an array of one value per row.
+    """
+    groups = _groups(table, keys)
+    column = np.asarray(table[column] if isinstance(column, str) else column, float)
+    values = [column[rows] for rows in groups.values()]
+    std = [float(v.std(ddof=1)) if v.size > 1 else 0.0 for v in values]
+    return list(groups), np.array([v.mean() for v in values]), np.array(std)
+
+
+def _by_mu(table, column):
+    """{mu: (D values, mean, std over seeds)} of ``column`` over the fractal grid."""
+    cases, mean, std = _seed_stats(table, ("mu", "D"), column)
+    out = {}
+    for (mu, D), m, s in zip(cases, mean, std):
+        out.setdefault(mu, ([], [], []))
+        for lst, v in zip(out[mu], (D, m, s)):
+            lst.append(v)
+    return {mu: tuple(np.asarray(v) for v in vals) for mu, vals in sorted(out.items())}
+
+
+def _nearest(values, target: float) -> float:
+    values = np.asarray(sorted(set(map(float, values))))
+    return float(values[np.argmin(np.abs(values - target))])
+
+
+def _rows(table, seed: int, **where) -> list[int]:
+    """Rows of ``table`` at ``seed`` whose columns equal the grid values nearest to ``where``."""
+    picked = {k: _nearest(table[k], v) for k, v in where.items()}
+    return [i for i in range(len(table)) if table["seed"][i] == seed and all(table[k][i] == v for k, v in picked.items())]
+
+
+def _figure(*shape, width=5.0, height=4.0):
+    # the object-oriented Figure needs no pyplot state or GUI backend: safe in scripts and workers
+    from matplotlib.figure import Figure as MplFigure
+
+    fig = MplFigure(figsize=(width * shape[1], height * shape[0]), layout="constrained")
+    return fig, fig.subplots(*shape, squeeze=False)
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=90)  # 90 dpi keeps every figure under 200 kB
+    return path
+
+
+def _write_json(path: Path, data: dict) -> Path:
+    from .io import atomic_path
+
+    def plain(v):
+        if isinstance(v, dict):
+            return {str(k): plain(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple, np.ndarray)):
+            return [plain(x) for x in v]
+        if isinstance(v, np.generic):
+            return v.item()
+        if isinstance(v, float) and not np.isfinite(v):
+            return None
+        return v
+
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(json.dumps(plain(data), indent=1))
+    return path
+
+
+def _fractal_table(sc, out, seed, progress, cache, **grid) -> study.StudyTable:
+    return _sweep(study.fractal_case, fractal_cases(sc, seed, **grid), out, cache, progress)
+
+
+def _grid_plot(ax, by_mu: dict, ylabel: str):
+    """One line per friction against D, with the spread over seeds as error bars."""
+    for mu, (D, mean, std) in by_mu.items():
+        ax.errorbar(D, mean, yerr=std, fmt="o-", ms=4, capsize=2, label=f"$\\mu_p$ = {mu:g}")
+    ax.set_xlabel("grain-size fractal dimension $D$")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize="small")
+
+
+def _law_plot(ax, law, x, y, paper: str):
+    """Measured against fitted for one refitted empirical law, with its R^2 and the paper's."""
+    fitted = law.intercept + law.slope * x
+    ax.plot(fitted, y, "o", ms=4)
+    lo, hi = min(fitted.min(), y.min()), max(fitted.max(), y.max())
+    ax.plot([lo, hi], [lo, hi], "k-", lw=0.8)
+    ax.set_xlabel(f"{law.intercept:.4g} + {law.slope:.4g} ({law.regressor})")
+    ax.set_ylabel(f"measured {law.target}")
+    ax.set_title(f"{law.equation}: ours $R^2$ = {law.r2:.4f} (n = {law.n}); paper {paper}", fontsize="small")
+
+
+def _at_common_box(table, sizes_key: str, values_key: str) -> tuple[int, np.ndarray]:
+    """Each case's curve value at the largest box side that every case has.
+
+    fractal_case's ``lacunarity_large`` and ``succolarity`` are at the largest default box of
+    each image, a quarter of its smallest side; the interiors of dense beds are lower, so that
+    box is smaller there (16 instead of 32 voxels at the medium scale) and the values would not
+    be comparable across the grid.
+    """
+    common = set.intersection(*(set(c[sizes_key].tolist()) for c in table.curves))
+    box = max(common)
+    return int(box), np.array([c[values_key][np.flatnonzero(c[sizes_key] == box)[0]] for c in table.curves])
+
+
+def _relations(table) -> fit.EmpiricalRelations:
+    return fit.empirical_relations({
+        "D": table["D"], "porosity": table["porosity"], "D_bc": table["D_bc"], "eta": table["eta_dmin"],
+        "lam": table["lam"], "lacunarity_small": table["lacunarity_small"],
+        "lacunarity_large": _at_common_box(table, "lacunarity_sizes", "lacunarity")[1],
+        "succolarity": _at_common_box(table, "succolarity_sizes", "succolarity_values")[1],
+    })
+
+
+def _material(sc: Scale, out: Path, D: float, mu: float, seed: int, progress: bool):
+    """The packing and pore image of one fractal case, kept in ``out`` so that figures share them.
+
+    The sweep cache holds numbers and curves, not images; the figures that show an image
+    (9 and 20) rerun the same deterministic chain once and keep its packing and image here.
+    """
+    from . import io
+    from .analysis import run_material
+    from .packing import Packing
+
+    stem = out / f"material_D{D:g}_mu{mu:g}_A{sc.A:g}_size{sc.size:g}_{sc.voxels}_seed{seed}"
+    packing_path, image_path = Path(f"{stem}_packing.h5"), Path(f"{stem}_image.h5")
+    if not (packing_path.exists() and image_path.exists()):
+        run = run_material(D=D, A=sc.A, friction=mu, size=sc.size, voxels=sc.voxels, seed=seed, progress=progress)
+        run.packing.save(packing_path)
+        io.save_image(image_path, run.image, voxel_size=float(run.analysis.voxel_size))
+    im, voxel_size = io.load_image(image_path)
+    return Packing.load(packing_path), im, voxel_size
+
+
+# ------------------------------------------------------------------ the figures, in the paper's order
+
+
+def fig01b_bidispersed_porosity(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """f_p(d_r, c_r) of bi-dispersed gravity packings at friction ``sc.map_mu``."""
+    t = _sweep(study.bidisperse_case, map_cases(sc, seed), out, cache, progress)
+    mono = float(t["porosity"][0])
+    fig, axes = _figure(1, 1, width=6.0)
+    ax = axes[0, 0]
+    rows = []
+    for d_r in sc.map_d_r:
+        if d_r == 1.0:
+            f_p = np.full(len(sc.map_c_r), mono)
+        else:
+            f_p = np.array([t["porosity"][_rows(t, seed, d_r=d_r, c_r=c)[0]] for c in sc.map_c_r])
+        ax.semilogx(sc.map_c_r, f_p, "o-", label=f"$d_r$ = {d_r:g}")
+        rows += [{"d_r": d_r, "c_r": c, "porosity": float(p)} for c, p in zip(sc.map_c_r, f_p)]
+    ax.set_xlabel("volume fraction ratio $c_r = c_l / c_s$")
+    ax.set_ylabel("porosity $f_p(d_r, c_r)$")
+    ax.set_title(f"bi-dispersed packings, $\\mu_p$ = {sc.map_mu:g}, {sc.n_bidisperse} grains ({sc.name} scale)",
+                 fontsize="small")
+    ax.legend(fontsize="small")
+    return [_save(fig, out / "fig01b_bidispersed_porosity.png"),
+            t.to_csv(out / "fig01b_bidispersed_porosity_cases.csv"),
+            _write_json(out / "fig01b_bidispersed_porosity.json", {"scale": sc.to_dict(), "map": rows})]
+
+
+def _phi1_beta(sc: Scale, out: Path, seed: int, progress: bool, cache):
+    """phi1 (mean interior porosity at d_r = 1) and beta (Figure 6 slope) for each friction of the scale."""
+    t = _sweep(study.bidisperse_case, beta_cases(sc, seed), out, cache, progress)
+    phi1, beta = {}, {}
+    for mu in sc.mu:
+        rows = t["mu"] == mu  # every seed
+        phi1[float(mu)] = float(np.mean(t["porosity"][rows & (t["d_r"] == 1.0)]))
+        beta[float(mu)] = beta_from_slope(t["d_r"][rows], t["porosity"][rows])
+    return t, phi1, beta
+
+
+def fig05_mono_porosity(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Monodisperse porosity phi1 against friction, beside Eq. 31 and our refit of its form."""
+    t = _sweep(study.bidisperse_case, beta_cases(sc, seed, d_r=[1.0]), out, cache, progress)
+    mu, interior, interior_sd = _seed_stats(t, ("mu",), "porosity")
+    _, bed, bed_sd = _seed_stats(t, ("mu",), "bed_porosity")
+    mu = np.array([m[0] for m in mu])
+    eq31 = theory.phi1_from_friction(mu)
+    refits = {}
+    for name in ("porosity", "bed_porosity"):
+        try:
+            refits[name] = fit_phi1_law(t["mu"], t[name]).to_dict()
+        except (ValueError, FitError) as exc:  # too few frictions at the quick scale: say so in the data
+            refits[name] = {"not fitted": str(exc)}
+    fig, axes = _figure(1, 1, width=6.0)
+    ax = axes[0, 0]
+    ax.errorbar(mu, interior, yerr=interior_sd, fmt="o", capsize=2, label="ours, interior (2 d from floor and surface)")
+    ax.errorbar(mu, bed, yerr=bed_sd, fmt="s", capsize=2, label="ours, whole bed (floor to surface)")
+    m = np.linspace(0, max(mu.max(), 0.7), 200)
+    ax.plot(m, theory.phi1_from_friction(m), "k-", label="Eq. 31 (paper)")
+    for name, style in (("porosity", "C0--"), ("bed_porosity", "C1--")):
+        if "a" in refits[name]:
+            r = refits[name]
+            ax.plot(m, np.arctan(r["a"] * m + r["b"]) - r["c"], style, lw=1,
+                    label=f"refit arctan({r['a']:.3g} $\\mu$ + {r['b']:.3g}) - {r['c']:.3g}, $R^2$ = {r['r2']:.3f}")
+    ax.set_xlabel("friction coefficient $\\mu_p$")
+    ax.set_ylabel("monodisperse porosity $\\phi_1$")
+    ax.set_title(f"{sc.n_bidisperse} grains, {sc.seeds} seed(s) ({sc.name} scale)", fontsize="small")
+    ax.legend(fontsize="x-small")
+    data = {"scale": sc.to_dict(), "mu": mu, "interior_mean": interior, "interior_sd": interior_sd,
+            "bed_mean": bed, "bed_sd": bed_sd, "eq31": eq31,
+            "eq31_r2_vs_interior": r_squared(interior, eq31), "eq31_r2_vs_bed": r_squared(bed, eq31), "refit": refits}
+    return [_save(fig, out / "fig05_mono_porosity.png"), _write_json(out / "fig05_mono_porosity.json", data)]
+
+
+def fig06_beta(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """beta(mu): the slope of the bi-dispersed porosity at c_r = 1 against d_r near 1."""
+    t, phi1, beta = _phi1_beta(sc, out, seed, progress, cache)
+    seeds = sorted({int(s) for s in t["seed"]})
+    per_seed = {mu: [beta_from_slope(t["d_r"][rows], t["porosity"][rows]).beta
+                     for rows in ((t["mu"] == mu) & (t["seed"] == s) for s in seeds)] for mu in beta}
+    fig, axes = _figure(1, 2)
+    a, b = axes[0]
+    for mu, bf in beta.items():
+        rows = t["mu"] == mu
+        line = a.plot(t["d_r"][rows], t["porosity"][rows], "o", ms=4, label=f"$\\mu_p$ = {mu:g}")[0]
+        x = np.array(sc.beta_d_r)
+        a.plot(x, bf.intercept + bf.beta * (x - 1), "-", color=line.get_color())
+    a.set_xlabel("size ratio $d_r$ ($c_r$ = 1)")
+    a.set_ylabel("porosity $f_p(d_r, 1)$")
+    a.legend(fontsize="small")
+    mus = np.array(list(beta))
+    b.errorbar(mus, [beta[m].beta for m in mus], yerr=[beta[m].stderr for m in mus], fmt="o-", capsize=3,
+               label="slope of all seeds (error bar: its standard error)")
+    if sc.seeds > 1:
+        for k in range(sc.seeds):
+            b.plot(mus, [per_seed[m][k] for m in mus], "x", color="0.5", label="one seed" if k == 0 else None)
+    b.axhline(0, color="0.7", lw=0.8)
+    b.set_xlabel("friction coefficient $\\mu_p$")
+    b.set_ylabel(r"$\beta = \partial f_p / \partial d_r$ at $d_r = c_r = 1$")
+    b.legend(fontsize="small")
+    fig.suptitle(f"Figure 6: {sc.n_bidisperse} grains, {sc.seeds} seed(s) ({sc.name} scale)", fontsize="small")
+    data = {"scale": sc.to_dict(), "phi1": phi1, "beta": {m: bf.to_dict() for m, bf in beta.items()},
+            "beta_per_seed": per_seed}
+    return [_save(fig, out / "fig06_beta.png"), t.to_csv(out / "fig06_beta_cases.csv"),
+            _write_json(out / "fig06_beta.json", data)]
+
+
+def fig08_porosity_law(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Eq. 30 with our phi1 and beta against the measured fractal porosities, and fitted per friction."""
+    _, phi1, beta = _phi1_beta(sc, out, seed, progress, cache)
+    t = _fractal_table(sc, out, seed, progress, cache)
+    cmp = compare_eq30(t["D"], t["mu"], sc.A, t["porosity"], phi1, {m: b.beta for m, b in beta.items()})
+    fits = {}
+    for mu in sc.mu:
+        rows = t["mu"] == mu
+        try:
+            fits[float(mu)] = theory.fit_porosity_law(t["D"][rows], sc.A, t["porosity"][rows])
+        except (ValueError, FitError) as exc:
+            fits[float(mu)] = str(exc)
+    fig, axes = _figure(1, 2)
+    a, b = axes[0]
+    ok = ~cmp.failure_region
+    a.plot(cmp.predicted[ok], t["porosity"][ok], "o", ms=4, label="valid region")
+    a.plot(cmp.predicted[~ok], t["porosity"][~ok], "o", ms=4, color="C3", label="$\\mu_p$ < 0.3, D > 2.6 (paper: fails)")
+    lo, hi = min(cmp.predicted.min(), t["porosity"].min()), max(cmp.predicted.max(), t["porosity"].max())
+    a.plot([lo, hi], [lo, hi], "k-", lw=0.8)
+    a.set_xlabel("Eq. 30 with our $\\phi_1$, $\\beta$")
+    a.set_ylabel("measured porosity")
+    a.set_title(f"$R^2$ = {cmp.r2:.3f} all, {cmp.r2_valid:.3f} valid region", fontsize="small")
+    a.legend(fontsize="small")
+    D = np.linspace(min(sc.D), max(sc.D), 100)
+    for k, (mu, (Ds, mean, std)) in enumerate(_by_mu(t, "porosity").items()):
+        b.errorbar(Ds, mean, yerr=std, fmt="o", ms=4, capsize=2, color=f"C{k}", label=f"$\\mu_p$ = {mu:g}")
+        b.plot(D, theory.fractal_porosity(D, sc.A, phi1[mu], beta[mu].beta), "-", color=f"C{k}")
+        if isinstance(fits[mu], theory.PorosityLawFit):
+            b.plot(D, fits[mu].predict(D, sc.A), "--", lw=0.8, color=f"C{k}")
+    b.set_xlabel("grain-size fractal dimension $D$")
+    b.set_ylabel("porosity $\\phi$")
+    b.set_title(f"A = {sc.A:g}; solid: Eq. 30 from Figures 5-6, dashed: Eq. 30 fitted", fontsize="small")
+    b.legend(fontsize="small")
+    data = {"scale": sc.to_dict(), "phi1": phi1, "beta": {m: v.beta for m, v in beta.items()},
+            "comparison": cmp.to_dict(), "fitted": {m: (f.to_dict() if hasattr(f, "to_dict") else f) for m, f in fits.items()}}
+    return [_save(fig, out / "fig08_porosity_law.png"), t.to_csv(out / "study_table.csv"),
+            _write_json(out / "fig08_porosity_law.json", data)]
+
+
+def _section(ax, packing, region):
+    """The spheres cut by the vertical plane y = L_y / 2 (the packing pattern), the imaged region framed."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle, Rectangle
+
+    y = 0.5 * packing.box[1]
+    centers, radii = packing.images(((0, packing.box[0]), (y - 1e-12, y + 1e-12), (0, packing.box[2])))
+    cut = np.sqrt(np.maximum(radii**2 - (centers[:, 1] - y) ** 2, 0.0))
+    ax.add_collection(PatchCollection([Circle((c[0], c[2]), r) for c, r in zip(centers, cut)], facecolor="0.55",
+                                      edgecolor="k", lw=0.3))
+    (x0, x1), _, (z0, z1) = region
+    ax.add_patch(Rectangle((x0, z0), x1 - x0, z1 - z0, fill=False, ec="C3", lw=1.2))
+    ax.set_xlim(0, packing.box[0])
+    ax.set_ylim(0, packing.surface_height() + 0.5 * packing.radii.max())
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+
+
+FIG09_CASES = ((2.1, 0.7), (2.5, 0.5), (2.9, 0.0))
+
+
+def fig09_pore_structures(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Packing patterns and pore structures of the paper's three typical cases."""
+    from .plots import image_slice
+
+    fig, axes = _figure(2, 3, width=4.0, height=4.0)
+    data = []
+    for k, (D, mu) in enumerate(FIG09_CASES):
+        packing, im, h = _material(sc, out, D, mu, seed, progress)
+        region = packing.interior(2.0 * packing.meta["gradation"]["d_max"])  # as run_material images it
+        region[:, 1] = region[:, 0] + np.asarray(im.shape) * h
+        _section(axes[0, k], packing, region)
+        axes[0, k].set_title(f"D = {D:g}, $\\mu_p$ = {mu:g}: {packing.n} grains", fontsize="small")
+        image_slice(im, axis=1, ax=axes[1, k])
+        axes[1, k].set_title(f"pore image (white), y = {im.shape[1] // 2}; porosity {im.mean():.3f}", fontsize="small")
+        data.append({"D": D, "mu": mu, "seed": seed, "grains": packing.n, "shape": list(im.shape),
+                     "voxel_size": h, "image_porosity": float(im.mean()), "exact_porosity": packing.porosity(region)})
+    return [_save(fig, out / "fig09_pore_structures.png"), _write_json(out / "fig09_pore_structures.json", {"cases": data})]
+
+
+def fig10_box_counting(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Log-log box counting of the pore space for (mu, D) = (0, 2.9) and (0.7, 2.1)."""
+    from .metrics import BoxCounting
+    from .plots import box_counting_plot
+
+    cases = ((2.9, 0.0), (2.1, 0.7))
+    t = _sweep(study.fractal_case, [c for D, mu in cases for c in fractal_cases(sc, seed, D=[D], mu=[mu])[:1]],
+               out, cache, progress)
+    fig, axes = _figure(1, 2)
+    data = []
+    for ax, i, (D, mu) in zip(axes[0], range(len(t)), cases):
+        s, n = t.curves[i]["box_sizes"], t.curves[i]["box_counts"]
+        slope, intercept = np.polyfit(np.log(s), np.log(n), 1)  # the fit over every size, as fractal_case's D_bc
+        bc = BoxCounting(s.astype(int), n.astype(int), -slope, intercept, float(t["D_bc_r2"][i]), (int(s[0]), int(s[-1])))
+        box_counting_plot(bc, ax=ax)
+        ax.set_title(f"$\\mu_p$ = {mu:g}, D = {D:g}", fontsize="small")
+        data.append({"D": D, "mu": mu, "sizes": s, "counts": n, "D_bc": -slope, "r2": float(t["D_bc_r2"][i])})
+    return [_save(fig, out / "fig10_box_counting.png"), _write_json(out / "fig10_box_counting.json", {"cases": data})]
+
+
+def fig11_12_box_dimension(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """D_bc over the grid (Figure 11), against Eq. 33 (ideal fractal) and Eq. 34 (Figure 12)."""
+    from .fractals import pore_dimension_ideal
+
+    t = _fractal_table(sc, out, seed, progress, cache)
+    fig11, axes = _figure(1, 1, width=6.0)
+    _grid_plot(axes[0, 0], _by_mu(t, "D_bc"), "box-counting dimension $D_{bc}$ of the pore space")
+    # Eq. 33 needs the smallest and largest pore size: the extremes of each pore-size curve
+    r_min = np.array([c["pore_radii_voxels"][c["pore_radii_voxels"] > 0][0] for c in t.curves])
+    r_max = np.array([c["pore_radii_voxels"][-1] for c in t.curves])
+    eq33 = pore_dimension_ideal(t["porosity"], r_min, r_max)
+    eq34_paper = 2.729 + 0.3049 * t["D"] * t["porosity"] ** 2
+    law = _relations(t).D_bc
+    fig12, axes12 = _figure(1, 2)
+    a, b = axes12[0]
+    a.plot(eq33, t["D_bc"], "o", ms=4)
+    a.set_xlabel("Eq. 33: $3 - \\ln\\phi / \\ln(R_{min} / R_{max})$")
+    a.set_ylabel("measured $D_{bc}$")
+    a.set_title(f"Eq. 33 (ideal fractal): $R^2$ = {r_squared(t['D_bc'], eq33):.3f}", fontsize="small")
+    b.plot(eq34_paper, t["D_bc"], "s", ms=4, mfc="none", label=f"paper's coefficients, $R^2$ = {r_squared(t['D_bc'], eq34_paper):.3f}")
+    x = t["D"] * t["porosity"] ** 2
+    b.plot(law.intercept + law.slope * x, t["D_bc"], "o", ms=4, label=f"refit {law.intercept:.4f} + {law.slope:.4f} $D\\phi^2$, $R^2$ = {law.r2:.3f}")
+    lo, hi = t["D_bc"].min(), t["D_bc"].max()
+    b.plot([lo, hi], [lo, hi], "k-", lw=0.8)
+    b.set_xlabel("Eq. 34: $a + b D \\phi^2$")
+    b.set_ylabel("measured $D_{bc}$")
+    b.legend(fontsize="small")
+    data = {"scale": sc.to_dict(), "eq33_r2": r_squared(t["D_bc"], eq33), "eq34_paper_r2": r_squared(t["D_bc"], eq34_paper),
+            "eq34_refit": law.to_dict(), "D_bc_range": [float(lo), float(hi)], "D_bc_r2_min": float(t["D_bc_r2"].min())}
+    return [_save(fig11, out / "fig11_box_dimension.png"), _save(fig12, out / "fig12_box_dimension_laws.png"),
+            _write_json(out / "fig11_12_box_dimension.json", data)]
+
+
+def _label(key: str, value: float) -> str:
+    name = r"$\mu_p$" if key == "mu" else key
+    return f"{name} = {value:g}"
+
+
+def _two_families(t, seed: int, D=2.5, mu=0.5):
+    """Rows of the paper's two families: D = 2.5 at every friction, mu = 0.5 at every D (seed ``seed``)."""
+    at_D = sorted(_rows(t, seed, D=D), key=lambda i: t["mu"][i])
+    at_mu = sorted(_rows(t, seed, mu=mu), key=lambda i: t["D"][i])
+    return at_D, at_mu
+
+
+def fig13_14_15_lacunarity(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Lacunarity against box size (13), at the smallest and largest box over the grid (14), Eq. 37-38 (15)."""
+    from .metrics import Lacunarity
+    from .plots import lacunarity_plot
+
+    t = _fractal_table(sc, out, seed, progress, cache)
+    at_D, at_mu = _two_families(t, seed)
+    fig13, axes = _figure(1, 2)
+    for ax, rows, key in ((axes[0, 0], at_D, "mu"), (axes[0, 1], at_mu, "D")):
+        curves = [Lacunarity(t.curves[i]["lacunarity_sizes"], t.curves[i]["lacunarity"],
+                             t["porosity"][i] * t.curves[i]["lacunarity_sizes"] ** 3) for i in rows]
+        lacunarity_plot(curves, ax=ax, labels=[_label(key, t[key][i]) for i in rows])
+        ax.axvline(t["d_min_voxels"][rows[0]], color="0.6", ls="--", lw=0.8, label="$d_{min}$")
+        ax.legend(fontsize="small")
+    axes[0, 0].set_title(f"D = {t['D'][at_D[0]]:g}", fontsize="small")
+    axes[0, 1].set_title(f"$\\mu_p$ = {t['mu'][at_mu[0]]:g}", fontsize="small")
+    small = int(t.curves[0]["lacunarity_sizes"][0])
+    large, lac_large = _at_common_box(t, "lacunarity_sizes", "lacunarity")
+    fig14, axes = _figure(1, 2)
+    _grid_plot(axes[0, 0], _by_mu(t, "lacunarity_small"), f"lacunarity at box {small} (< $d_{{min}}$)")
+    _grid_plot(axes[0, 1], _by_mu(t, lac_large), f"lacunarity at box {large} (> $d_{{min}}$)")
+    rel = _relations(t)
+    fig15, axes = _figure(1, 2)
+    phi, D = t["porosity"], t["D"]
+    _law_plot(axes[0, 0], rel.lacunarity_small, 1 - 1 / np.log1p(-phi), t["lacunarity_small"], "0.9993")
+    _law_plot(axes[0, 1], rel.lacunarity_large, (3 - D) / phi, lac_large, "0.9794")
+    data = {"scale": sc.to_dict(), "box_small": small, "box_large": large, "d_min_voxels": float(t["d_min_voxels"][0]),
+            "eq37": rel.lacunarity_small.to_dict(), "eq38": rel.lacunarity_large.to_dict()}
+    return [_save(fig13, out / "fig13_lacunarity_curves.png"), _save(fig14, out / "fig14_lacunarity_grid.png"),
+            _save(fig15, out / "fig15_lacunarity_laws.png"), _write_json(out / "fig13_14_15_lacunarity.json", data)]
+
+
+def fig16_17_succolarity(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Succolarity z+ against box size (16), over the grid and against porosity with Eq. 42 (17)."""
+    t = _fractal_table(sc, out, seed, progress, cache)
+    at_D, _ = _two_families(t, seed)
+    fig16, axes = _figure(1, 1, width=6.0)
+    ax = axes[0, 0]
+    for i in at_D:
+        ax.semilogx(t.curves[i]["succolarity_sizes"], t.curves[i]["succolarity_values"], "o-", ms=3,
+                    label=f"$\\mu_p$ = {t['mu'][i]:g}")
+    ax.axvline(t["d_min_voxels"][at_D[0]], color="0.6", ls="--", lw=0.8, label="$d_{min}$")
+    ax.set_xlabel("box side $b$ (voxels)")
+    ax.set_ylabel("succolarity $\\sigma$ (z+)")
+    ax.set_title(f"D = {t['D'][at_D[0]]:g}", fontsize="small")
+    ax.legend(fontsize="small")
+    law = _relations(t).succolarity
+    box, suc = _at_common_box(t, "succolarity_sizes", "succolarity_values")
+    fig17, axes = _figure(1, 2)
+    _grid_plot(axes[0, 0], _by_mu(t, suc), f"succolarity $\\sigma$ (z+, box {box})")
+    _law_plot(axes[0, 1], law, t["porosity"], suc, "0.9998")
+    data = {"scale": sc.to_dict(), "box": box, "eq42": law.to_dict(), "succolarity_over_porosity": suc / t["porosity"]}
+    return [_save(fig16, out / "fig16_succolarity_curves.png"), _save(fig17, out / "fig17_succolarity.png"),
+            _write_json(out / "fig16_17_succolarity.json", data)]
+
+
+def fig20_segmentation(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Pore segmentation by continuous opening: a slice of the exact pore-size map of two cases."""
+    from .metrics import pore_size_distribution, pore_size_map
+    from .plots import image_slice, pore_size_map_slice
+
+    fig, axes = _figure(2, 2, width=4.5, height=4.0)
+    data = []
+    for k, (D, mu) in enumerate(((2.5, 0.5), (2.9, 0.0))):
+        _, im, h = _material(sc, out, D, mu, seed, progress)
+        size_map = pore_size_map(im)
+        image_slice(im, ax=axes[0, k])
+        axes[0, k].set_title(f"D = {D:g}, $\\mu_p$ = {mu:g}: pore image", fontsize="small")
+        pore_size_map_slice(size_map, ax=axes[1, k])
+        axes[1, k].set_title("largest ball through each pore voxel", fontsize="small")
+        psd = pore_size_distribution(size_map)
+        data.append({"D": D, "mu": mu, "seed": seed, "voxel_size": h, "mean_pore_radius_voxels": psd.mean_radius,
+                     "max_pore_radius_voxels": float(size_map.max())})
+    return [_save(fig, out / "fig20_segmentation.png"), _write_json(out / "fig20_segmentation.json", {"cases": data})]
+
+
+def fig21_22_pore_size(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Cumulative pore volume against pore radius (21) and its Weibull fit, Eq. 44 (22)."""
+    t = _fractal_table(sc, out, seed, progress, cache)
+    at_D, at_mu = _two_families(t, seed)
+    fig21, axes21 = _figure(1, 2)
+    fig22, axes22 = _figure(1, 2)
+    for k, (rows, key) in enumerate(((at_D, "mu"), (at_mu, "D"))):
+        for i in rows:
+            r = t.curves[i]["pore_radii_voxels"] / t["d_min_voxels"][i]
+            F = t.curves[i]["pore_cumulative"]
+            label = _label(key, t[key][i])
+            axes21[0, k].step(r, t["porosity"][i] * F, where="post", label=label)
+            line = axes22[0, k].plot(r, F, "o", ms=2, label=f"{label}, $R^2$ = {t['weibull_r2'][i]:.4f}")[0]
+            x = np.linspace(0, r[-1], 200)
+            axes22[0, k].plot(x, -np.expm1(-(x / t["eta_dmin"][i]) ** t["lam"][i]), "-", color=line.get_color(), lw=1)
+        for ax, ylabel in ((axes21[0, k], "cumulative pore volume / total volume"), (axes22[0, k], "F($r_p$), Eq. 44 lines")):
+            ax.set_xlabel("pore radius $r_p$ / $d_{min}$")
+            ax.set_ylabel(ylabel)
+            ax.legend(fontsize="small")
+    data = {"scale": sc.to_dict(), "weibull_r2": {"min": float(t["weibull_r2"].min()), "median": float(np.median(t["weibull_r2"])),
+            "share_above_0.999": float(np.mean(t["weibull_r2"] > 0.999)), "n": len(t)}}
+    return [_save(fig21, out / "fig21_pore_size_curves.png"), _save(fig22, out / "fig22_weibull_fits.png"),
+            _write_json(out / "fig21_22_pore_size.json", data)]
+
+
+def fig23_24_25_weibull(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Weibull density against eta and lambda (23), both over the grid (24), Eq. 45-46 (25)."""
+    fig23, axes = _figure(1, 2)
+    r = np.linspace(1e-3, 4, 300)
+    for ax, varied in ((axes[0, 0], "eta"), (axes[0, 1], "lam")):
+        for v in (0.5, 1.0, 1.5) if varied == "eta" else (1.0, 2.0, 4.0):
+            eta, lam = (v, 2.0) if varied == "eta" else (1.0, v)
+            ax.plot(r, lam / eta * (r / eta) ** (lam - 1) * np.exp(-((r / eta) ** lam)),
+                    label=f"$\\eta$ = {eta:g}, $\\lambda$ = {lam:g}")
+        ax.set_xlabel("pore radius $r_p$")
+        ax.set_ylabel("volume probability density")
+        ax.legend(fontsize="small")
+    t = _fractal_table(sc, out, seed, progress, cache)
+    fig24, axes = _figure(1, 2)
+    _grid_plot(axes[0, 0], _by_mu(t, "eta_dmin"), "Weibull scale $\\eta$ / $d_{min}$")
+    _grid_plot(axes[0, 1], _by_mu(t, "lam"), "Weibull shape $\\lambda$")
+    rel = _relations(t)
+    fig25, axes = _figure(1, 2)
+    _law_plot(axes[0, 0], rel.eta, t["porosity"] / t["D"], t["eta_dmin"], "0.9895")
+    _law_plot(axes[0, 1], rel.lam, np.exp(t["D"] / np.sqrt(t["porosity"])), t["lam"], "0.9417")
+    data = {"scale": sc.to_dict(), "eq45": rel.eta.to_dict(), "eq46": rel.lam.to_dict()}
+    return [_save(fig23, out / "fig23_weibull_shapes.png"), _save(fig24, out / "fig24_weibull_grid.png"),
+            _save(fig25, out / "fig25_weibull_laws.png"), _write_json(out / "fig23_24_25_weibull.json", data)]
+
+
+#: Code 1092 (the only one the paper names) and seven others chosen by a rule that looks at no
+#: fit (docs/swcc.md, Figure 26): for each of the seven USDA textures other than 1092's with the
+#: most complete drying curves, the sample with the most points.
+UNSODA_CODES = (1092, 4680, 4650, 1091, 1090, 1180, 1134, 3120)
+
+
+def fig26_swcc_unsoda(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Eq. 49 fitted to eight UNSODA drying curves (no DEM: the same at every scale)."""
+    from . import swcc
+    from .plots import swcc_plot
+
+    samples = swcc.unsoda()
+    fig, axes = _figure(2, 4, width=4.0, height=3.6)
+    data = []
+    for ax, code in zip(axes.ravel(), UNSODA_CODES):
+        s = samples[code]
+        f = swcc.fit(s.psi_cm, s.theta, "weibull")
+        swcc_plot(s.psi_cm, s.theta, [f], ax=ax, title=f"UNSODA {code} ({s.texture})")
+        data.append({"code": code, "texture": s.texture, "points": s.n_points, "r2": f.r2, **f.params})
+    return [_save(fig, out / "fig26_swcc_unsoda.png"), _write_json(out / "fig26_swcc_unsoda.json", {"samples": data})]
+
+
+# ------------------------------------------------------------------ the registry
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One figure of the paper: its title and the function that makes it.
+
+    ``make(scale, out, seed=0, progress=False, cache=None)`` writes the figure's PNG(s) and
+    the data behind them into the folder ``out`` (created if missing) and returns their
+    paths.  ``scale`` is a key of :data:`SCALES`; ``seed`` the first seed of every case;
+    ``cache`` the sweep cache file (default ``out / "study_cache.h5"``).
+    """
+
+    name: str
+    title: str
+    function: Callable = field(repr=False)
+
+    def make(self, scale: str, out, seed: int = 0, progress: bool = False, cache=None) -> list[Path]:
+        sc = _scale(scale)
+        seed = check_int("seed", seed, 0)
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        return self.function(sc, out, seed, bool(progress), cache)
+
+
+FIGURES: dict[str, Figure] = {f.name: f for f in (
+    Figure("fig01b_bidispersed_porosity", "Figure 1b: porosity of bi-dispersed packings f_p(d_r, c_r)", fig01b_bidispersed_porosity),
+    Figure("fig05_mono_porosity", "Figure 5: monodisperse porosity against friction (Eq. 31)", fig05_mono_porosity),
+    Figure("fig06_beta", "Figure 6: beta, the slope of f_p at d_r = c_r = 1, against friction", fig06_beta),
+    Figure("fig08_porosity_law", "Figure 8: fractal packing porosity against Eq. 30", fig08_porosity_law),
+    Figure("fig09_pore_structures", "Figure 9: packing patterns and pore structures of three cases", fig09_pore_structures),
+    Figure("fig10_box_counting", "Figure 10: box counting of the pore space", fig10_box_counting),
+    Figure("fig11_12_box_dimension", "Figures 11-12: box-counting dimension, Eq. 33 and Eq. 34", fig11_12_box_dimension),
+    Figure("fig13_14_15_lacunarity", "Figures 13-15: lacunarity, Eq. 37 and Eq. 38", fig13_14_15_lacunarity),
+    Figure("fig16_17_succolarity", "Figures 16-17: succolarity and Eq. 42", fig16_17_succolarity),
+    Figure("fig20_segmentation", "Figure 20: pore segmentation by continuous opening", fig20_segmentation),
+    Figure("fig21_22_pore_size", "Figures 21-22: pore size distribution and its Weibull fit (Eq. 44)", fig21_22_pore_size),
+    Figure("fig23_24_25_weibull", "Figures 23-25: Weibull parameters, Eq. 45 and Eq. 46", fig23_24_25_weibull),
+    Figure("fig26_swcc_unsoda", "Figure 26: Eq. 49 fitted to UNSODA drying curves", fig26_swcc_unsoda),
+)}

@@ -317,7 +317,7 @@ def compare_eq30(D, mu, A, phi, phi1_of_mu: dict, beta_of_mu: dict) -> Eq30Compa
     >>> from fractalpore import reproduce, theory
     >>> phi = theory.fractal_porosity([2.1, 2.5, 2.9], 4.0, 0.44, -0.05)
     >>> c = reproduce.compare_eq30([2.1, 2.5, 2.9], [0.5] * 3, 4.0, phi, {0.5: 0.44}, {0.5: -0.05})
-    >>> round(c.rmse, 12), c.failure_region.any()
+    >>> round(c.rmse, 12), bool(c.failure_region.any())
     (0.0, False)
     """
     from ._validation import as_finite_array

@@ -404,7 +404,10 @@ def _figure(*shape, width=5.0, height=4.0):
 
 
 def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=90)  # 90 dpi keeps every figure under 200 kB
+    from .io import atomic_path
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=90)  # 90 dpi keeps every figure under 200 kB
     return path
 
 
@@ -417,8 +420,8 @@ def _write_json(path: Path, data: dict) -> Path:
         if isinstance(v, (list, tuple, np.ndarray)):
             return [plain(x) for x in v]
         if isinstance(v, np.generic):
-            return v.item()
-        if isinstance(v, float) and not np.isfinite(v):
+            v = v.item()
+        if isinstance(v, float) and not np.isfinite(v):  # JSON has no nan: null
             return None
         return v
 

@@ -154,6 +154,22 @@ def test_time_step_above_the_stable_limit_is_refused_with_the_limit():
         dem.Simulation([R], [[5e-3, 5e-3, R]], box=(1e-2,) * 3, material=mat, dt=1e-3)
 
 
+def test_mass_scaling_raises_the_lightest_masses_and_the_step_by_its_square_root():
+    radii = [R, 0.5 * R, R]
+    x = [[2e-3, 2e-3, R], [6e-3, 2e-3, R], [2e-3, 6e-3, 4 * R]]
+    mat = dem.Material(stiffness=K)
+    plain = dem.Simulation(radii, x, box=(1e-2,) * 3, material=mat)
+    scaled = dem.Simulation(radii, x, box=(1e-2,) * 3, material=mat, mass_scaling=4.0)
+    # the half-radius grain has 1/8 of the others' mass: raised to 4/8 of it, the others untouched
+    assert_allclose(scaled.mass, [MASS, MASS / 2, MASS], rtol=1e-12)
+    assert_allclose(scaled.dt / plain.dt, 2.0, rtol=1e-12)
+    # its weight is scaled with its inertia: at rest on the floor it compresses by m_scaled g / k
+    scaled.step(20000)
+    assert_allclose(0.5 * R - scaled.positions[1, 2], MASS / 2 * 9.81 / K, rtol=0.01)
+    with pytest.raises(ValueError, match="mass_scaling"):
+        dem.Simulation(radii, x, box=(1e-2,) * 3, material=mat, mass_scaling=0.5)
+
+
 def test_too_soft_contacts_stop_with_the_overlap_guard_naming_the_grain():
     mat = dem.Material(stiffness=1e-2, restitution=0.5, friction=0.0)
     sim = dem.Simulation([R], [[5e-3, 5e-3, R]], box=(1e-2,) * 3, material=mat, gravity=(0, 0, -9.81))

@@ -38,7 +38,7 @@ PROTOCOLS = {
 
 def pack(g: FractalGradation, n: int = 20000, friction: float = 0.5, seed=0, *, protocol: str = "pfc",
          width: float | None = None, density: float = 2650.0, tol: float = 1e-4, force_tol: float = 1e-3,
-         dt_safety: float | None = None, progress: bool = True) -> Packing:
+         dt_safety: float | None = None, mass_scaling: float = 1.0, progress: bool = True) -> Packing:
     """Sample ``n`` grains of ``g``, drop them as a loose cloud on a floor and settle them.
 
     Parameters
@@ -64,6 +64,9 @@ def pack(g: FractalGradation, n: int = 20000, friction: float = 0.5, seed=0, *, 
         Static criterion of :func:`fractalpore.dem.settle`.
     dt_safety : float or None
         Time step as a fraction of the shortest contact duration (None: the DEM default).
+    mass_scaling : float
+        Density scaling of the lightest grains (:class:`fractalpore.dem.Simulation`); 1 keeps
+        the true masses.
     progress : bool
         Show a tqdm bar while settling.
 
@@ -100,7 +103,7 @@ def pack(g: FractalGradation, n: int = 20000, friction: float = 0.5, seed=0, *, 
     )
     safety = {} if dt_safety is None else {"safety": dt_safety}
     sim = Simulation(radii, positions, box=(width, width, height), periodic=(True, True, False), material=material,
-                     gravity=(0.0, 0.0, -9.81), **safety)
+                     gravity=(0.0, 0.0, -9.81), mass_scaling=mass_scaling, **safety)
     meta = {
         "gradation": g.to_dict(),
         "n": n,

@@ -31,10 +31,9 @@ STABLE_FRACTION = 2.0 / np.pi * np.sqrt(2.0 / 12.0)
 DEFAULT_SAFETY = 0.1
 
 
-def contact_time(radii: np.ndarray, density: float, stiffness: float) -> float:
+def contact_time(masses: np.ndarray, stiffness: float) -> float:
     """Duration pi sqrt(m_eff / k_n) of a contact between the two lightest grains, s."""
-    m_min = density * 4.0 / 3.0 * np.pi * float(np.min(radii)) ** 3
-    return float(np.pi * np.sqrt(0.5 * m_min / stiffness))
+    return float(np.pi * np.sqrt(0.5 * float(np.min(masses)) / stiffness))
 
 
 @njit(cache=True)

@@ -133,6 +133,7 @@ def settle(sim: Simulation, tol: float = 1e-4, max_steps: int | None = None, pro
         "dt_over_contact_time": sim.dt / sim.contact_time,
         "stiffness_n_per_m": sim.stiffness,
         "material": sim.material.to_dict(),
+        "mass_scaling": sim.mass_scaling,
         "max_overlap_over_dmin": sim.max_overlap(),
         "coordination_number": sim.coordination_number(),
         "neighbor_rebuilds": int(sim.rebuilds),

@@ -3,9 +3,9 @@
 The pieces compose as in jax-md: ``space`` (periodic wrap and nearest-image separation),
 ``neighbors`` (multilevel grid, Verlet list, history remap), ``forces`` (the contact law,
 pair and wall kernels), ``integrate`` (velocity Verlet, local damping, critical step).
-:meth:`Simulation.step` chains the four race-free kernels of a step (kick, drift, pair forces,
-gather) and turns their counts into a rebuild of the list or an exception naming the step,
-the grain and the knob to turn.
+:meth:`Simulation.step` runs the race-free kernels of a step (kick, drift, pair forces,
+gather, kick) in a compiled loop, and turns what they count into a rebuild of the list or an
+exception naming the step, the grain and the knob to turn.
 
 Guards (never silent garbage):
 
@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numba
+from numba import njit
 
 from .._validation import as_finite_array, as_rng, check_int, check_real
 from .forces import _collect, _pair_forces
@@ -48,7 +49,59 @@ PARALLEL_MIN_GRAINS = 50000
 #: stiffness=None sets k_n so that the load p d_max^2 compresses a contact by this fraction of d_min.
 STIFFNESS_OVERLAP = 0.005
 
-_OK, _OVERLAP, _NONFINITE = 0, 1, 2
+_OK, _OVERLAP, _NONFINITE, _STALE = 0, 1, 2, 3
+
+
+# The stepping loop runs in compiled code: calling the four kernels from Python cost about
+# 30-100 us of dispatch per step (a whole 1,000-grain step takes ~270 us), so Python is
+# entered only to rebuild the list, to raise, and for the energy guard.
+@njit(cache=True)
+def _forces_of(dt, x, v, w, f, t, fc, images, reference, inv_mass, inv_inertia, radii, mass, gravity, box, periodic,
+               pair_i, pair_j, owner_start, in_start, in_pairs, hist, pf, pt, pdelta, wall_axis, wall_pos, wall_side,
+               wall_hist, kn, kt, zeta, mu, alpha, rotation, stale_limit, overlap_limit):
+    """Pair forces, then the total force and torque on every grain; returns a status."""
+    nbad = _pair_forces(x, v, w, radii, mass, box, periodic, pair_i, pair_j, hist, kn, kt, zeta, mu, dt, overlap_limit,
+                        pf, pt, pdelta)
+    nbad_wall, nnan = _collect(x, v, w, radii, mass, gravity, owner_start, in_start, in_pairs, pf, pt, wall_axis,
+                               wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, dt, overlap_limit, f, t, fc)
+    if nnan:
+        return _NONFINITE
+    return _OVERLAP if nbad + nbad_wall else _OK
+
+
+@njit(cache=True)
+def _finish_step(dt, x, v, w, f, t, fc, images, reference, inv_mass, inv_inertia, radii, mass, gravity, box, periodic,
+                 pair_i, pair_j, owner_start, in_start, in_pairs, hist, pf, pt, pdelta, wall_axis, wall_pos, wall_side,
+                 wall_hist, kn, kt, zeta, mu, alpha, rotation, stale_limit, overlap_limit):
+    """Second half of a step whose drift is done: forces at the new positions, then the second kick."""
+    status = _forces_of(dt, x, v, w, f, t, fc, images, reference, inv_mass, inv_inertia, radii, mass, gravity, box,
+                        periodic, pair_i, pair_j, owner_start, in_start, in_pairs, hist, pf, pt, pdelta, wall_axis,
+                        wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, alpha, rotation, stale_limit, overlap_limit)
+    _kick(v, w, f, t, inv_mass, inv_inertia, 0.5 * dt, alpha, rotation)
+    return status
+
+
+@njit(cache=True)
+def _advance(n, dt, x, v, w, f, t, fc, images, reference, inv_mass, inv_inertia, radii, mass, gravity, box, periodic,
+             pair_i, pair_j, owner_start, in_start, in_pairs, hist, pf, pt, pdelta, wall_axis, wall_pos, wall_side,
+             wall_hist, kn, kt, zeta, mu, alpha, rotation, stale_limit, overlap_limit):
+    """Up to ``n`` velocity-Verlet steps; returns (steps completed, status).
+
+    Stops early after a step whose forces tripped a guard (that step counted), or after a drift
+    that left the list stale (status ``_STALE``; that step is not counted: it needs a rebuild,
+    then :func:`_finish_step`).
+    """
+    for s in range(n):
+        _kick(v, w, f, t, inv_mass, inv_inertia, 0.5 * dt, alpha, rotation)
+        if _drift(x, v, images, reference, box, periodic, dt, stale_limit):
+            return s, _STALE
+        status = _finish_step(dt, x, v, w, f, t, fc, images, reference, inv_mass, inv_inertia, radii, mass, gravity,
+                              box, periodic, pair_i, pair_j, owner_start, in_start, in_pairs, hist, pf, pt, pdelta,
+                              wall_axis, wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, alpha, rotation, stale_limit,
+                              overlap_limit)
+        if status != _OK:
+            return s + 1, status
+    return n, _OK
 
 
 class InstabilityError(RuntimeError):
@@ -113,6 +166,13 @@ class Simulation:
     threads : int or None
         Numba threads for stepping; None: all of them from ``PARALLEL_MIN_GRAINS`` grains up,
         one below.
+    mass_scaling : float
+        Density scaling for quasi-static runs (PFC3D's practice): every grain lighter than
+        ``mass_scaling`` times the lightest one is given that mass, in its inertia and its
+        weight alike, so the time step of the lightest contact grows by about
+        sqrt(mass_scaling).  1 (default) keeps the true masses: the scaling changes how the
+        small grains fall and what they weigh, and with it the porosity (docs/dem.md gives
+        the steps it saves and the porosity it moves).
 
     Examples
     --------
@@ -129,6 +189,7 @@ class Simulation:
     def __init__(
         self, radii, positions, box, periodic=(True, True, False), material=None, gravity=(0.0, 0.0, -9.81),
         velocities=None, dt=None, seed=0, skin=None, lid=False, safety=DEFAULT_SAFETY, threads=None,
+        mass_scaling=1.0,
     ):
         radii = as_finite_array("radii", radii).reshape(-1)
         n = radii.shape[0]
@@ -180,14 +241,16 @@ class Simulation:
         self.gravity = gravity
         self.lid = bool(lid)
         self.skin = float(skin)
-        self.mass = material.density * 4.0 / 3.0 * np.pi * radii**3
+        mass = material.density * 4.0 / 3.0 * np.pi * radii**3
+        self.mass_scaling = check_real("mass_scaling", mass_scaling, 1.0)
+        self.mass = np.maximum(mass, self.mass_scaling * mass.min())
         self._inv_mass = 1.0 / self.mass
         self._inv_inertia = 1.0 / (0.4 * self.mass * radii**2)
         self.stiffness = material.stiffness if material.stiffness is not None else self._scene_stiffness()
         self._kt = material.tangential_ratio * self.stiffness
         self._zeta = material.damping_ratio
         self._rotation = material.friction > 0.0
-        self.contact_time = contact_time(radii, material.density, self.stiffness)
+        self.contact_time = contact_time(self.mass, self.stiffness)
         if dt is None:
             dt = check_real("safety", safety, 0.0, low_inclusive=False) * self.contact_time
         dt = check_real("dt", dt, 0.0, low_inclusive=False)
@@ -257,20 +320,21 @@ class Simulation:
         self._allocate_pairs(hist)
         self.rebuilds += 1
 
-    def _forces(self, dt):
-        """Pair and grain forces of the current state (``dt`` advances the springs); returns a status."""
+    def _kernel_state(self):
+        """The arrays and constants of the step kernels, in their order (after ``dt``)."""
         nl = self._list
         m = self.material
-        nbad = _pair_forces(
-            self._x, self._v, self._w, self.radii, self.mass, self.box, self._periodic, nl.pair_i, nl.pair_j,
-            self._hist, self.stiffness, self._kt, self._zeta, m.friction, dt, MAX_OVERLAP, self._pf, self._pt, self._pdelta,
+        return (
+            self._x, self._v, self._w, self._f, self._t, self._fc, self._images, nl.reference, self._inv_mass,
+            self._inv_inertia, self.radii, self.mass, self.gravity, self.box, self._periodic,
+            nl.pair_i, nl.pair_j, nl.owner_start, nl.in_start, nl.in_pairs, self._hist, self._pf, self._pt, self._pdelta,
+            self._wall_axis, self._wall_pos, self._wall_side, self._wall_hist,
+            self.stiffness, self._kt, self._zeta, m.friction, m.local_damping, self._rotation, 0.5 * self.skin, MAX_OVERLAP,
         )
-        nbad_wall, nnan = _collect(
-            self._x, self._v, self._w, self.radii, self.mass, self.gravity, nl.owner_start, nl.in_start, nl.in_pairs,
-            self._pf, self._pt, self._wall_axis, self._wall_pos, self._wall_side, self._wall_hist,
-            self.stiffness, self._kt, self._zeta, m.friction, dt, MAX_OVERLAP, self._f, self._t, self._fc,
-        )
-        return _NONFINITE if nnan else (_OVERLAP if nbad + nbad_wall else _OK)
+
+    def _forces(self, dt):
+        """Pair and grain forces of the current state (``dt`` advances the springs); returns a status."""
+        return _forces_of(dt, *self._kernel_state())
 
     def _compute_forces(self):
         """Forces of the current state, without moving (used at start)."""
@@ -338,19 +402,21 @@ class Simulation:
         """
         if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 0:
             raise TypeError(f"`n` must be a non-negative int, got {n!r}")
-        m = self.material
-        half = 0.5 * self.dt
+        n = int(n)
+        done = 0
         outer_threads = numba.get_num_threads()
         numba.set_num_threads(self.threads)
         try:
-            for _ in range(int(n)):
-                _kick(self._v, self._w, self._f, self._t, self._inv_mass, self._inv_inertia, half, m.local_damping, self._rotation)
-                stale = _drift(self._x, self._v, self._images, self._list.reference, self.box, self._periodic, self.dt, 0.5 * self.skin)
-                if stale:
+            while done < n:
+                chunk = min(n - done, ENERGY_CHECK_STEPS - (self.steps - self._last_energy_check))
+                completed, status = _advance(chunk, self.dt, *self._kernel_state())
+                self.steps += completed
+                done += completed
+                if status == _STALE:  # the step has drifted: rebuild, then its forces and second kick
                     self._rebuild()
-                status = self._forces(self.dt)
-                _kick(self._v, self._w, self._f, self._t, self._inv_mass, self._inv_inertia, half, m.local_damping, self._rotation)
-                self.steps += 1
+                    status = _finish_step(self.dt, *self._kernel_state())
+                    self.steps += 1
+                    done += 1
                 self._raise_for(status)
                 if self.steps - self._last_energy_check >= ENERGY_CHECK_STEPS:
                     self._check_energy()

@@ -124,7 +124,10 @@ def test_run_end_to_end_at_a_tiny_scale_with_the_laws_of_the_study(tmp_path, cap
     assert fp.Packing.load(out / "packing.h5").n == summary["packing"]["n"]
     im, h = fp.io.load_image(out / "pores.h5")
     assert_allclose(h, summary["analysis"]["voxel_size"]) and im.shape == tuple(summary["analysis"]["shape"])
-    assert "Eq. 30: phi = phi1 A^" in (out / "report.html").read_text()
+    html = (out / "report.html").read_text()
+    assert "Eq. 30: phi = phi1 A^" in html
+    for png in ("packing_slice", "pore_3d", "swcc"):
+        assert f'src="{png}.png"' in html and (out / f"{png}.png").stat().st_size > 1000
 
 
 def test_a_second_report_never_overwrites_the_first(tmp_path, pore_image, capsys):

@@ -259,7 +259,7 @@ def _cmd_run(args) -> int:
             "paper_laws": laws,
             "paper_laws_skipped": skipped,
         }
-        _write_report(folder, summary, result.analysis, result.image, progress,
+        _write_report(folder, summary, result.analysis, result.image, progress, packing=(result.packing, result.region),
                       title=f"fractalpore run: D = {args.D}, A = {args.A}, mu = {args.friction}",
                       extra_rows=[("exact porosity of the imaged region", f"{result.exact_porosity:.4f}", "from sphere geometry"),
                                   ("grains", str(result.packing.n), "")])
@@ -352,11 +352,13 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
-def _write_report(folder: Path, summary: dict, analysis, im: np.ndarray, progress: bool, title: str, extra_rows: list) -> None:
+def _write_report(folder: Path, summary: dict, analysis, im: np.ndarray, progress: bool, title: str, extra_rows: list,
+                  packing=None) -> None:
+    """summary.json, the figures and report.html; ``packing`` is (Packing, imaged region) for a run."""
     from .report import law_rows, write_html, write_summary
 
     write_summary(folder, summary)
-    figures = _figures(folder, analysis, im, progress)
+    figures = _figures(folder, analysis, im, progress, packing)
     bc, wb = analysis.box_counting, analysis.weibull
     length = "voxels" if analysis.implied_swcc is None else "m"
     rows = [
@@ -378,7 +380,7 @@ def _write_report(folder: Path, summary: dict, analysis, im: np.ndarray, progres
                       + ("the exact porosity of the imaged region." if summary["command"] == "run" else "the image's.")])
 
 
-def _figures(folder: Path, analysis, im: np.ndarray, progress: bool) -> list[tuple[str, str]]:
+def _figures(folder: Path, analysis, im: np.ndarray, progress: bool, packing=None) -> list[tuple[str, str]]:
     import dataclasses
 
     import matplotlib
@@ -403,7 +405,13 @@ def _figures(folder: Path, analysis, im: np.ndarray, progress: bool) -> list[tup
         ax.xaxis.set_minor_locator(NullLocator())
         ax.set_xticklabels([f"{int(b)}" for b in analysis.succolarity.sizes])
 
-    specs = [
+    specs = []
+    if packing is not None:
+        bed, region = packing
+        d_max = 2.0 * float(bed.radii.max())
+        specs.append(("packing_slice.png", "The settled bed, vertical section y = middle; dashed: the imaged region",
+                      lambda fig: plots.packing_slice(bed, region=region, ax=fig.gca(), length_unit=d_max, unit="d_max")))
+    specs += [
         ("pore_slice.png", "Pore image, middle z slice (white = pore)", lambda fig: plots.image_slice(im, ax=fig.gca())),
         ("pore_3d.png", "3D view of the pore space (surface of a corner sub-cube)", lambda fig: plots.pore_structure_3d(im)),
         ("pore_size_slice.png", "Pore size map, middle z slice (radius in voxels)",

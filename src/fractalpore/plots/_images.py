@@ -1,10 +1,10 @@
-"""Figures of the report: pore image slices, a 3D view of the pore space, the implied SWCC."""
+"""Figures of the report: the packing and pore image slices, a 3D view of the pore space, the implied SWCC."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["image_slice", "pore_structure_3d", "capillary_swcc_plot"]
+__all__ = ["image_slice", "packing_slice", "pore_structure_3d", "capillary_swcc_plot"]
 
 
 def image_slice(im, axis: int = 2, index: int | None = None, ax=None):
@@ -30,6 +30,69 @@ def image_slice(im, axis: int = 2, index: int | None = None, ax=None):
     ax.set_xlabel(f"{names[0]} (voxels)")
     ax.set_ylabel(f"{names[1]} (voxels)")
     ax.set_title(f"{'xyz'[axis]} = {index}")
+    return ax
+
+
+def packing_slice(packing, y: float | None = None, region=None, ax=None, length_unit: float = 1.0, unit: str = "m"):
+    """Vertical x-z section of a packing: the circles where the spheres cut the plane y = ``y``.
+
+    Periodic images are included, so grains cut by a periodic side show on both sides; the
+    height shown ends just above the highest grain.
+
+    Parameters
+    ----------
+    packing : fractalpore.Packing
+    y : float, optional
+        Height of the section plane on the y axis (default the middle of the box).
+    region : ((x0, x1), (y0, y1), (z0, z1)), optional
+        A region to outline (e.g. the imaged interior), drawn as a dashed rectangle.
+    ax : matplotlib Axes, optional
+    length_unit : float
+        Divide coordinates by this for the axes (e.g. the packing's d_max).
+    unit : str
+        Axis label unit.
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> import fractalpore as fp
+    >>> from fractalpore import plots
+    >>> p = fp.Packing([[0.5, 0.5, 0.3], [0.1, 0.5, 0.7]], [0.3, 0.2], box=(1, 1, 1))
+    >>> len(plots.packing_slice(p).patches)  # the second grain shows on both periodic sides
+    3
+    >>> plt.close("all")
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Rectangle
+
+    from .._validation import check_real
+
+    box = packing.box
+    y = box[1] / 2 if y is None else check_real("y", y, 0.0, float(box[1]), low_inclusive=False, high_inclusive=False)
+    scale = check_real("length_unit", length_unit, 0.0, low_inclusive=False)
+    thin = 1e-9 * float(box[1])  # a region needs a thickness; only spheres that cross the plane are kept
+    centers, radii = packing.images([[0.0, box[0]], [max(0.0, y - thin), min(float(box[1]), y + thin)], [0.0, box[2]]])
+    cut = np.sqrt(np.maximum(radii**2 - (centers[:, 1] - y) ** 2, 0.0))
+    ax = ax or plt.gca()
+    for (cx, _, cz), r in zip(centers[cut > 0], cut[cut > 0]):
+        ax.add_patch(Circle((cx / scale, cz / scale), r / scale, facecolor="0.35", edgecolor="none"))
+    if region is not None:
+        (x0, x1), _, (z0, z1) = np.asarray(region, dtype=np.float64)
+        ax.add_patch(Rectangle((x0 / scale, z0 / scale), (x1 - x0) / scale, (z1 - z0) / scale,
+                               fill=False, edgecolor="tab:red", linestyle="--", linewidth=1.2))
+    ax.set_xlim(0, box[0] / scale)
+    top = min(float(box[2]), float(np.max(packing.centers[:, 2] + packing.radii, initial=0.0)) * 1.05)
+    ax.set_ylim(0, (top if top > 0 else box[2]) / scale)  # the bed, not the empty box above it
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"x ({unit})")
+    ax.set_ylabel(f"z ({unit})")
+    ax.set_title(f"section y = {y / scale:.3g} {unit}", fontsize="medium")
     return ax
 
 

@@ -58,6 +58,18 @@ def test_analyze_writes_a_complete_report(tmp_path, pore_image, capsys):
     assert "Eq. 34: skipped" in html
 
 
+def test_analyze_of_a_tiff_stack_without_voxel_size_keeps_lengths_in_voxels(tmp_path, pore_image):
+    _, im = pore_image
+    tif = fp.io.save_image(tmp_path / "scan.tif", im)
+    out = tmp_path / "rep"
+    assert main(["analyze", str(tif), "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert check_summary(summary) == [] and summary["units"]["lengths"] == "voxels"
+    assert summary["analysis"]["implied_swcc"] is None and not (out / "swcc.png").exists()
+    assert_allclose(summary["analysis"]["porosity"], im.mean(), rtol=1e-12)
+    assert_allclose(summary["analysis"]["weibull"]["eta"], summary["analysis"]["weibull_eta_voxels"], rtol=1e-12)
+
+
 def test_analyze_with_D_compares_the_laws_that_need_only_D_and_porosity(tmp_path, pore_image):
     path, im = pore_image
     out = tmp_path / "rep"

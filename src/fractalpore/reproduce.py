@@ -48,9 +48,6 @@ class Scale:
         The study grid of grain-size fractal dimensions and friction coefficients.
     seeds : int
         Seeds per case (seed, seed + 1, ...); the figures show the mean and the spread.
-    spread : tuple of (D, mu) or None
-        The fractal cases that get all ``seeds`` seeds, the others one; None: every case.
-        The bi-dispersed packings, a few seconds each, always get every seed.
     n_bidisperse : int
         Grains of each bi-dispersed packing (:func:`fractalpore.study.bidisperse_case`).
     beta_d_r : tuple of float
@@ -70,7 +67,6 @@ class Scale:
     D: tuple
     mu: tuple
     seeds: int
-    spread: tuple | None
     n_bidisperse: int
     beta_d_r: tuple
     map_d_r: tuple
@@ -81,22 +77,16 @@ class Scale:
     def to_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(self).items()}
 
-    def seeds_of(self, D: float, mu: float, seed: int) -> list[int]:
-        """The seeds of the fractal case (D, mu), starting at ``seed``."""
-        every = self.spread is None or (float(D), float(mu)) in self.spread
-        return list(range(seed, seed + (self.seeds if every else 1)))
-
 
 SCALES = {
-    "quick": Scale("quick", A=4.0, size=2.5, voxels=64, D=(2.1, 2.5, 2.9), mu=(0.0, 0.5, 0.7), seeds=1, spread=None,
+    "quick": Scale("quick", A=4.0, size=2.5, voxels=64, D=(2.1, 2.5, 2.9), mu=(0.0, 0.5, 0.7), seeds=1,
                    n_bidisperse=400, beta_d_r=(1.0, 1.2, 1.4), map_d_r=(1.0, 1.5, 2.0), map_c_r=(0.5, 1.0, 2.0),
                    map_mu=0.5, map_margin=1.0),
     "medium": Scale("medium", A=4.0, size=3.0, voxels=128, D=(2.1, 2.3, 2.5, 2.7, 2.9), mu=(0.0, 0.1, 0.3, 0.5, 0.7),
-                    seeds=3, spread=((2.1, 0.0), (2.1, 0.5), (2.5, 0.0), (2.5, 0.5), (2.9, 0.0), (2.9, 0.5)),
-                    n_bidisperse=1500, beta_d_r=(1.0, 1.1, 1.2, 1.3, 1.4), map_d_r=(1.0, 1.5, 2.0, 3.0),
+                    seeds=3, n_bidisperse=1500, beta_d_r=(1.0, 1.1, 1.2, 1.3, 1.4), map_d_r=(1.0, 1.5, 2.0, 3.0),
                     map_c_r=(0.25, 0.5, 1.0, 2.0, 4.0), map_mu=0.5, map_margin=1.0),
     "full": Scale("full", A=8.0, size=4.0, voxels=512, D=tuple(np.round(np.arange(2.1, 2.95, 0.1), 1).tolist()),
-                  mu=tuple(np.round(np.arange(0.0, 0.75, 0.1), 1).tolist()), seeds=3, spread=None,
+                  mu=tuple(np.round(np.arange(0.0, 0.75, 0.1), 1).tolist()), seeds=3,
                   n_bidisperse=10000,
                   beta_d_r=(1.0, 1.05, 1.1, 1.15, 1.2, 1.25, 1.3), map_d_r=(1.0, 1.5, 2.0, 3.0, 4.0, 5.0),
                   map_c_r=(0.25, 0.5, 1.0, 2.0, 4.0), map_mu=0.5, map_margin=2.0),
@@ -113,9 +103,9 @@ def _scale(scale) -> Scale:
 
 
 def fractal_cases(sc: Scale, seed: int, D=None, mu=None) -> list[dict]:
-    """Cases of :func:`fractalpore.study.fractal_case` over (D, mu), each with its seeds (:meth:`Scale.seeds_of`)."""
-    return [{"D": d, "mu": m, "seed": s, "A": sc.A, "size": sc.size, "voxels": sc.voxels}
-            for d in (sc.D if D is None else D) for m in (sc.mu if mu is None else mu) for s in sc.seeds_of(d, m, seed)]
+    """Cases of :func:`fractalpore.study.fractal_case` over (D, mu) and the scale's seeds."""
+    return study.grid(D=list(sc.D if D is None else D), mu=list(sc.mu if mu is None else mu),
+                      seed=list(range(seed, seed + sc.seeds)), A=[sc.A], size=[sc.size], voxels=[sc.voxels])
 
 
 def beta_cases(sc: Scale, seed: int, mu=None, d_r=None) -> list[dict]:

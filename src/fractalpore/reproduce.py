@@ -503,6 +503,8 @@ def fig01b_bidispersed_porosity(sc: Scale, out: Path, seed: int, progress: bool,
             f_p = np.array([t["porosity"][_rows(t, seed, d_r=d_r, c_r=c)[0]] for c in sc.map_c_r])
         ax.semilogx(sc.map_c_r, f_p, "o-", label=f"$d_r$ = {d_r:g}")
         rows += [{"d_r": d_r, "c_r": c, "porosity": float(p)} for c, p in zip(sc.map_c_r, f_p)]
+    ax.minorticks_off()
+    ax.set_xticks(sc.map_c_r, [f"{c:g}" for c in sc.map_c_r])
     ax.set_xlabel("volume fraction ratio $c_r = c_l / c_s$")
     ax.set_ylabel("porosity $f_p(d_r, c_r)$")
     ax.set_title(f"bi-dispersed packings, $\\mu_p$ = {sc.map_mu:g}, {sc.n_bidisperse} grains ({sc.name} scale)",

@@ -49,6 +49,9 @@ def test_analyze_writes_a_complete_report(tmp_path, pore_image, capsys):
         assert (out / f"{png}.png").stat().st_size > 1000
         assert f'src="{png}.png"' in html
     assert not list(tmp_path.glob(".*part"))
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o777 & ~umask  # readable like any folder, not private like a temp folder
     assert check_summary(summary) == []
     assert summary["units"]["lengths"] == "m" and summary["units"]["suction"] == "Pa"
     # without D the laws that need it are skipped, and the report says why

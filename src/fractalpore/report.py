@@ -91,6 +91,10 @@ def report_folder(out: Path) -> Iterator[Path]:
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=parent))
     try:
         yield tmp
+        # mkdtemp makes the folder private (0700); the report gets the mode of a plain mkdir
+        umask = os.umask(0)
+        os.umask(umask)
+        tmp.chmod(0o777 & ~umask)
         os.replace(tmp, out)
     finally:
         if tmp.exists():

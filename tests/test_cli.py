@@ -397,6 +397,15 @@ def test_an_unwritable_output_folder_exits_2_before_any_work(tmp_path, pore_imag
         locked.chmod(0o700)
 
 
+def test_version_and_help_exit_0_and_a_missing_command_exits_2(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"fractalpore {fp.__version__}"
+    assert main(["sweep", "--help"]) == 0
+    assert "rerun with the same folder to resume" in capsys.readouterr().out
+    assert main([]) == 2
+    assert "the following arguments are required: COMMAND" in capsys.readouterr().err
+
+
 def test_debug_shows_the_traceback(tmp_path):
     with pytest.raises(FileNotFoundError):
         main(["analyze", str(tmp_path / "missing.npy"), "--debug"])

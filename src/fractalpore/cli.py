@@ -63,6 +63,7 @@ _POSITIVE = _bounded(0.0, None)
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``fractalpore`` command (every option with a default, a unit and a help line)."""
+    from . import __version__
     from .pack import PROTOCOLS
     from .swcc import MODELS
 
@@ -71,6 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Pack grain-size fractal granular materials and measure their pore structure (Liu & Jeng 2019).",
         epilog="Exit status: 0 success, 2 bad arguments or input, 1 failure of the computation. See docs/cli.md.",
     )
+    parser.add_argument("--version", action="version", version=f"fractalpore {__version__}")
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--quiet", action="store_true", help="no progress bars, only the final line")
     common.add_argument("--debug", action="store_true", help="show the traceback of a failure")

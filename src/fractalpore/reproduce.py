@@ -28,8 +28,8 @@ from . import fit, study, theory
 from ._fitting import FitError, r_squared
 from ._validation import check_choice, check_int
 
-__all__ = ["Figure", "FIGURES", "Scale", "SCALES", "beta_from_slope", "fit_phi1_law", "Eq30Comparison",
-           "compare_eq30"]
+__all__ = ["Figure", "FIGURES", "Scale", "SCALES", "fractal_cases", "beta_cases", "map_cases", "BetaFit",
+           "beta_from_slope", "Phi1LawFit", "fit_phi1_law", "Eq30Comparison", "compare_eq30", "UNSODA_CODES"]
 
 CACHE_NAME = "study_cache.h5"
 
@@ -330,6 +330,7 @@ def compare_eq30(D, mu, A, phi, phi1_of_mu: dict, beta_of_mu: dict) -> Eq30Compa
 
     r2, rmse = stats(np.ones_like(failure))
     r2_valid, rmse_valid = stats(valid)
+
     def bias(mask):
         return float(np.mean(phi[mask] - predicted[mask])) if mask.any() else float("nan")
 
@@ -420,8 +421,8 @@ def _write_json(path: Path, data: dict) -> Path:
     return path
 
 
-def _fractal_table(sc, out, seed, progress, cache, **grid) -> study.StudyTable:
-    return _sweep(study.fractal_case, fractal_cases(sc, seed, **grid), out, cache, progress)
+def _fractal_table(sc, out, seed, progress, cache) -> study.StudyTable:
+    return _sweep(study.fractal_case, fractal_cases(sc, seed), out, cache, progress)
 
 
 def _grid_plot(ax, by_mu: dict, ylabel: str):

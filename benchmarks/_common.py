@@ -109,6 +109,25 @@ def alternate(fns: dict[str, Callable[[], object]], repeats: int = 3, warmup: in
     return {name: {"median_s": float(np.median(t)), "runs_s": t} for name, t in runs.items()}
 
 
+def exact_memory_accounting() -> bool:
+    """Make every allocation of 1 MiB or more its own mapping, returned to the system when freed.
+
+    glibc serves allocations below its mmap threshold (which it raises on its own up to 32 MiB
+    once large blocks have been freed) from a heap that keeps freed memory, so a later stage
+    reusing that memory would show no growth of the resident high-water mark.  With a fixed
+    1 MiB threshold every array that matters is mapped and unmapped, and :func:`peak_memory_gib`
+    sees it.  Returns False where glibc's ``mallopt`` is not available.
+    """
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        return bool(libc.mallopt(-3, 1 << 20))  # M_MMAP_THRESHOLD
+    except (OSError, AttributeError):
+        return False
+
+
 def peak_memory_gib(fn: Callable[[], object]) -> tuple[object, float]:
     """Run ``fn()`` and return (its result, the peak resident memory it added, GiB).
 

@@ -23,7 +23,7 @@ import numpy as np
 import fractalpore as fp
 from fractalpore import fit, metrics
 
-from ._common import loglog_slope, peak_memory_gib, results_dir, settled_bed, table, write_results
+from ._common import exact_memory_accounting, loglog_slope, peak_memory_gib, results_dir, settled_bed, table, write_results
 
 SIZES = (64, 128, 256, 384, 512)
 LACUNARITY_SIZES = (2, 8, 32)  # fixed in voxels: each size costs O(N) whatever r is
@@ -89,22 +89,30 @@ def measure(sizes, repeats: int) -> dict:
     rows = []
     for n in sizes:
         im, fns, info = stages(packing, region, n, threads)
-        row = {"n": n, "voxels": n**3, "porosity": float(im.mean()), **info, "time_s": {}, "runs_s": {}, "peak_gib": {}}
+        row = {"n": n, "voxels": n**3, "porosity": float(im.mean()), **info, "time_s": {}, "runs_s": {}, "cpu_s": {},
+               "peak_gib": {}}
         for name, fn in fns.items():
-            runs, peaks = [], []
+            runs, cpus, peaks = [], [], []
             for _ in range(repeats):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 _, peak = peak_memory_gib(fn)
                 runs.append(time.perf_counter() - t0)
+                cpus.append(time.process_time() - c0)
                 peaks.append(peak)
             row["time_s"][name] = float(np.median(runs))
             row["runs_s"][name] = runs
+            # CPU seconds of all threads: on a shared machine the wall time also counts the waits
+            # for a core, so the slopes are taken from the CPU time as well
+            row["cpu_s"][name] = float(np.median(cpus))
             row["peak_gib"][name] = float(max(peaks))
         # the map is the EDT, then the painting of the kept balls: their difference is the painting
         row["time_s"]["ball painting (map - EDT)"] = max(
             row["time_s"]["pore size map (exact)"] - row["time_s"]["EDT (edt package)"], 1e-6
         )
         row["runs_s"]["ball painting (map - EDT)"] = []
+        row["cpu_s"]["ball painting (map - EDT)"] = max(
+            row["cpu_s"]["pore size map (exact)"] - row["cpu_s"]["EDT (edt package)"], 1e-6
+        )
         row["peak_gib"]["ball painting (map - EDT)"] = row["peak_gib"]["pore size map (exact)"]
         row.update(ridge_statistics(size_map_input=im))
         rows.append(row)
@@ -118,6 +126,7 @@ def measure(sizes, repeats: int) -> dict:
         slopes[name] = {
             "time": loglog_slope(N, [r["time_s"][name] for r in fitted]) if len(fitted) >= 2 else float("nan"),
             "time_top": loglog_slope(N[-2:], [r["time_s"][name] for r in fitted[-2:]]) if len(fitted) >= 2 else float("nan"),
+            "cpu": loglog_slope(N, [max(r["cpu_s"][name], 1e-6) for r in fitted]) if len(fitted) >= 2 else float("nan"),
             "memory": loglog_slope(N, [max(r["peak_gib"][name], 1e-4) for r in fitted]) if len(fitted) >= 2 else float("nan"),
             "expected": EXPECTED[name][0],
         }
@@ -169,15 +178,19 @@ def report(res: dict, png: str) -> str:
         "",
         table(["stage"] + [f"{r['n']}^3" for r in rows], [[name] + [r["time_s"][name] for r in rows] for name in names]),
         "",
+        "### CPU time of all threads, s",
+        "",
+        table(["stage"] + [f"{r['n']}^3" for r in rows], [[name] + [r["cpu_s"][name] for r in rows] for name in names]),
+        "",
         "### Peak memory added, GiB",
         "",
         table(["stage"] + [f"{r['n']}^3" for r in rows], [[name] + [r["peak_gib"][name] for r in rows] for name in names]),
         "",
         "### Log-log slopes against N (fitted over n >= 128; 'top' between the two largest images)",
         "",
-        table(["stage", "time slope", "time slope (top)", "memory slope", "algorithm", "why"],
-              [[name, res["slopes"][name]["time"], res["slopes"][name]["time_top"], res["slopes"][name]["memory"],
-                EXPECTED[name][0], EXPECTED[name][1]] for name in names]),
+        table(["stage", "wall-time slope", "wall (top two)", "CPU-time slope", "memory slope", "algorithm", "why"],
+              [[name, res["slopes"][name]["time"], res["slopes"][name]["time_top"], res["slopes"][name]["cpu"],
+                res["slopes"][name]["memory"], EXPECTED[name][0], EXPECTED[name][1]] for name in names]),
         "",
         "Pore sizes at each resolution: "
         + ", ".join(f"{r['n']}^3: {r['distinct_radii']} distinct radii up to {r['r_max_voxels']:.1f} voxels" for r in rows)
@@ -198,7 +211,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     sizes, repeats = ((64, 96, 128), 1) if args.quick else (SIZES, args.repeats)
     load_start = os.getloadavg()[0]
+    accounting = exact_memory_accounting()
     res = measure(sizes, repeats)
+    res["exact_memory_accounting"] = accounting
     res["load_average_1min_start"] = load_start
     png = plot(res)
     path = write_results("scaling", {**res, "plots": [png]}, report(res, png))

@@ -105,18 +105,61 @@ def side_by_side(n, mus, workdir, rows, data):
                      entry.get("liggghts_psteps_per_s", float("nan"))])
 
 
-def threads_speed(n, data):
-    """Particle-steps per second on 1 and 2 threads over the same 500 steps of a settle."""
-    r, x, box = mono_scene(n)
-    out = {}
-    for threads in (1, 2):
-        sim = dem.Simulation(r, x, box=box, material=dem.Material(friction=0.5), threads=threads)
-        sim.step(20)
-        t0 = time.perf_counter()
-        sim.step(500)
-        out[threads] = n * 500 / (time.perf_counter() - t0)
-    data["threads"] = {"n": n, "psteps_per_s": out}
-    return out
+def fractal_scene(n, seed=0):
+    """A fp.pack-like cloud of n fractal grains (D = 2.5, 1-8 mm) over a floor."""
+    g = fp.FractalGradation(2.5, 1e-3, 8e-3)
+    rng = np.random.default_rng(seed)
+    d = g.sample(n, seed=rng)
+    width = max((np.pi / 6 * (d**3).sum() / 0.6) ** (1 / 3), 2.5 * g.d_max)
+    x, h = dem.random_cloud(d / 2, width, solid_fraction=0.3, seed=rng)
+    return d / 2, x, np.array([width, width, h])
+
+
+def threads_speed(sizes, data, rows):
+    """Particle-steps per second on 1 and 2 threads, alternating (A B A B), from the same states.
+
+    Each fractal bed is first settled on one thread into its fall phase (2,000 steps) and, for the
+    smaller bed, its creep phase (60,000 steps), where list rebuilds are rare.
+    """
+    mat = dem.Material(restitution=0.5, friction=0.5, local_damping=0.7)
+    data["threads"] = []
+    for n in sizes:
+        r, x, box = fractal_scene(n)
+        sim = dem.Simulation(r, x, box=box, material=mat, threads=1)
+        phases = [("fall", 2000)] + ([("creep", 60000)] if n <= 5000 else [])
+        for phase, until in phases:
+            sim.step(until - sim.steps)
+            state = (sim.positions, sim.velocities)
+            steps = max(200, int(4e6 / n))
+            speed = {1: [], 2: []}
+            for _ in range(2):
+                for threads in (1, 2):
+                    run = dem.Simulation(r, state[0], box=box, material=mat, velocities=state[1], threads=threads)
+                    run.step(20)
+                    t0 = time.perf_counter()
+                    run.step(steps)
+                    speed[threads].append(n * steps / (time.perf_counter() - t0))
+            best = {k: max(v) for k, v in speed.items()}
+            data["threads"].append({"n": n, "phase": phase, "steps": steps, "psteps_per_s": speed})
+            rows.append([n, phase, best[1], best[2], best[2] / best[1]])
+
+
+def mass_scaling_study(n, seeds, scales, data, rows):
+    """Steps saved and porosity moved by mass_scaling, fp.pack defaults otherwise."""
+    g = fp.FractalGradation(2.5, 1e-3, 8e-3)
+    data["mass_scaling"] = []
+    for s in scales:
+        for seed in seeds:
+            try:
+                p = fp.pack(g, n=n, friction=0.5, seed=seed, mass_scaling=s, progress=False)
+            except dem.NotSettledError as exc:
+                data["mass_scaling"].append({"mass_scaling": s, "seed": seed, "not_settled": str(exc)})
+                rows.append([s, seed, "not settled", "-", "-"])
+                continue
+            entry = {"mass_scaling": s, "seed": seed, "steps": p.meta["steps"],
+                     "porosity_interior": interior_porosity(p, g.d_max), "porosity_bed": bed_porosity(p)}
+            data["mass_scaling"].append(entry)
+            rows.append([s, seed, entry["steps"], entry["porosity_interior"], entry["porosity_bed"]])
 
 
 def friction_skip(n, data):
@@ -226,9 +269,10 @@ def main(argv=None):
     md.append(table(["mu", "n", "steps", "phi ours", "phi LIGGGHTS", "difference", "ours p-steps/s (1 thread)",
                      "LIGGGHTS p-steps/s (1 proc)"], rows))
 
-    speed = threads_speed(n_mono, data)
-    md.append(f"\n## Threads\n\n{n_mono} grains, 500 steps of a settle: {speed[1]:.3g} particle-steps/s on 1 thread, "
-              f"{speed[2]:.3g} on 2 (x{speed[2] / speed[1]:.2f}).\n")
+    rows = []
+    threads_speed([2000] if quick else [2000, 4000, 20000], data, rows)
+    md.append("\n## Threads (fractal beds, D = 2.5, A = 8, mu = 0.5, protocol pfc; best of two alternating runs)\n")
+    md.append(table(["n", "phase", "p-steps/s, 1 thread", "p-steps/s, 2 threads", "speed-up"], rows))
 
     skip = friction_skip(n_mono, data)
     md.append(f"\nSkipping rotation and tangential springs at mu = 0: {skip[0.0] * 1e3:.3g} ms per step against "
@@ -259,6 +303,11 @@ def main(argv=None):
     slopes["ratio, n 10000"] = float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0])
     data["scaling_slopes"] = slopes
     md.append("\nLog-log slopes of the cost of a step: " + ", ".join(f"against {k}: {v:.2f}" for k, v in slopes.items()) + "\n")
+
+    rows = []
+    mass_scaling_study(1000 if quick else 2000, (0, 1) if quick else (0, 1, 2), (1.0, 8.0), data, rows)
+    md.append("\n## mass_scaling (fp.pack, D = 2.5, 1-8 mm, mu = 0.5)\n")
+    md.append(table(["mass_scaling", "seed", "steps", "interior porosity (margin d_max)", "bed porosity"], rows))
 
     rows = []
     pack_timing(data, rows, [1000] if quick else [2000])

@@ -191,10 +191,11 @@ def plots(res: dict, steps: dict) -> list[str]:
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     rows = res["rows"]
     t = np.array([r["chain_s"] for r in rows])
-    for key, label in METRICS:
+    for i, (key, label) in enumerate(METRICS):
         upto = len(rows) if key == "porosity" else len(rows) - 1  # the finest is the reference
         err = np.array([abs(r["errors"][key]) for r in rows[:upto]]) * 100
-        ax.loglog(t[:upto], np.maximum(err, 1e-4), "o-", ms=3, lw=1.2, label=label)
+        ax.loglog(t[:upto], np.maximum(err, 1e-4), marker="osv^D"[i % 5], ls="-" if i < 10 else "--", ms=3.5, lw=1.2,
+                  label=label)
     for r, x in zip(rows, t):  # n along the top edge (x in data units, y in axes units)
         ax.text(x, 1.01, f"{r['n']}", transform=ax.get_xaxis_transform(), ha="center", va="bottom", fontsize=7)
     ax.axhline(TARGET * 100, color="k", ls="--", lw=0.8)
@@ -212,14 +213,15 @@ def plots(res: dict, steps: dict) -> list[str]:
     ts = [r["seconds"] for r in srows]
     for key, label in (("curve_max_error", "max |F - F_exact|"), ("eta_error", "Weibull eta"),
                        ("lam_error", "Weibull lam"), ("mean_radius_error", "mean pore radius")):
-        ax.loglog(ts, [max(abs(r[key]) * 100, 1e-4) for r in srows], "o-", ms=4, label=label)
-    for r, x in zip(srows, ts):
-        ax.text(x, 1.01, f"{r['step']:g}", transform=ax.get_xaxis_transform(), ha="center", va="bottom", fontsize=7)
+        ax.semilogy(ts, [max(abs(r[key]) * 100, 1e-4) for r in srows], "o", ms=5, label=label)
+    for r, x in zip(srows, ts):  # the step beside its max |dF| point
+        ax.annotate(f"step {r['step']:g}", (x, abs(r["curve_max_error"]) * 100), textcoords="offset points",
+                    xytext=(6, 0), va="center", fontsize=7)
     ax.axvline(steps["rows"][0]["seconds"], color="g", ls=":", lw=1.2, label="exact map (error 0)")
     ax.axhline(TARGET * 100, color="k", ls="--", lw=0.8)
     ax.set_xlabel("pore size map time, s")
     ax.set_ylabel("|error| against the exact map, %")
-    ax.set_title(f"Pore size radii step (voxels, along the top) at {steps['n']}^3", fontsize=10, pad=14)
+    ax.set_title(f"Pore size map with a radius list of a given step, at {steps['n']}^3", fontsize=10)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(results_dir() / "resolution_radii_step.png", dpi=90)

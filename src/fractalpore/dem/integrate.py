@@ -2,7 +2,8 @@
 
 One step is: half kick (v += dt/2 F/m, w += dt/2 T/I), drift (x += dt v, wrapped into the
 periodic box, with the Verlet-list staleness test), forces at the new positions with the
-half-step velocities, half kick.  The
+half-step velocities, half kick; between two steps the two half kicks and the drift run as one
+loop (:func:`_kick_drift`).  The
 PFC-style local damping acts in the kicks: each component of the force (torque) is reduced
 by alpha |F_k| in the direction that opposes the velocity component (angular velocity).
 
@@ -55,14 +56,25 @@ def _kick(v, w, f, t, inv_mass, inv_inertia, half_dt, alpha, rotation):
 
 
 @njit(cache=True, parallel=True)
-def _drift(x, v, images, reference, box, periodic, dt, limit):
-    """x += dt v, wrapping periodic axes into [0, L) and counting the wraps in ``images``.
+def _kick_drift(kicks, x, v, w, f, t, inv_mass, inv_inertia, half_dt, alpha, rotation, images, reference, box, periodic,
+                dt, limit):
+    """``kicks`` half kicks (2: the end of one step and the start of the next, same forces), then
+    x += dt v, wrapping periodic axes into [0, L) and counting the wraps in ``images``.
 
-    Returns how many grains are now further than ``limit`` from ``reference`` (the Verlet
-    list is stale when any is).
+    One loop over the grains instead of three: each grain's kicks and drift touch only its own
+    state, so fusing them is the same arithmetic with two fewer parallel regions (a region
+    costs a thread synchronisation, milliseconds on a loaded machine).  Returns how many
+    grains are now further than ``limit`` from ``reference`` (the Verlet list is stale when
+    any is).
     """
     stale = 0
     for p in prange(x.shape[0]):
+        for _ in range(kicks):
+            for k in range(3):
+                v[p, k] += half_dt * _damped(f[p, k], v[p, k], alpha) * inv_mass[p]
+            if rotation:
+                for k in range(3):
+                    w[p, k] += half_dt * _damped(t[p, k], w[p, k], alpha) * inv_inertia[p]
         d2 = 0.0
         for k in range(3):
             x[p, k] += dt * v[p, k]

@@ -11,7 +11,7 @@ from the smaller grain, and the work per grain stays constant whatever the size 
 The pair list holds every pair closer than r_i + r_j + skin, stored once with i < j, grouped
 by i and sorted by j inside each group (a CSR layout: no capacity to guess, no overflow).  It
 stays valid until some grain has moved skin/2 from where it was at the build
-(the integrator's drift tests it for every grain at every step, ``integrate._drift``).  Contact
+(the integrator's drift tests it for every grain at every step, ``integrate._kick_drift``).  Contact
 history (the tangential springs) is attached to pairs and carried over a rebuild by a sorted
 merge of the old and new lists (:func:`remap_history`); a pair that left the list had opened
 and loses its spring.

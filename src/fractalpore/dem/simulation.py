@@ -30,7 +30,7 @@ from numba import njit
 
 from .._validation import as_finite_array, as_rng, check_int, check_real
 from .forces import _collect, _pair_forces
-from .integrate import DEFAULT_SAFETY, STABLE_FRACTION, _drift, _kick, contact_time
+from .integrate import DEFAULT_SAFETY, STABLE_FRACTION, _kick, _kick_drift, contact_time
 from .material import Material
 from .neighbors import build_neighbor_list, remap_history
 
@@ -91,16 +91,25 @@ def _advance(n, dt, x, v, w, f, t, fc, images, reference, inv_mass, inv_inertia,
     that left the list stale (status ``_STALE``; that step is not counted: it needs a rebuild,
     then :func:`_finish_step`).
     """
+    if n == 0:
+        return 0, _OK
+    half = 0.5 * dt
+    stale = _kick_drift(1, x, v, w, f, t, inv_mass, inv_inertia, half, alpha, rotation, images, reference, box,
+                        periodic, dt, stale_limit)
     for s in range(n):
-        _kick(v, w, f, t, inv_mass, inv_inertia, 0.5 * dt, alpha, rotation)
-        if _drift(x, v, images, reference, box, periodic, dt, stale_limit):
+        if stale:
             return s, _STALE
-        status = _finish_step(dt, x, v, w, f, t, fc, images, reference, inv_mass, inv_inertia, radii, mass, gravity,
-                              box, periodic, pair_i, pair_j, owner_start, in_start, in_pairs, hist, pf, pt, pdelta,
-                              wall_axis, wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, alpha, rotation, stale_limit,
-                              overlap_limit)
-        if status != _OK:
-            return s + 1, status
+        status = _forces_of(dt, x, v, w, f, t, fc, images, reference, inv_mass, inv_inertia, radii, mass, gravity, box,
+                            periodic, pair_i, pair_j, owner_start, in_start, in_pairs, hist, pf, pt, pdelta, wall_axis,
+                            wall_pos, wall_side, wall_hist, kn, kt, zeta, mu, alpha, rotation, stale_limit, overlap_limit)
+        if status != _OK or s == n - 1:
+            _kick(v, w, f, t, inv_mass, inv_inertia, half, alpha, rotation)
+            if status != _OK:
+                return s + 1, status
+            break
+        # the second half kick of this step, the first of the next and its drift, in one loop
+        stale = _kick_drift(2, x, v, w, f, t, inv_mass, inv_inertia, half, alpha, rotation, images, reference, box,
+                            periodic, dt, stale_limit)
     return n, _OK
 
 

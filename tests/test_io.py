@@ -97,3 +97,12 @@ def test_failed_write_keeps_the_previous_file(tmp_path, im):
             raise RuntimeError("interrupted")
     assert path.read_bytes() == before
     assert not list(tmp_path.glob("*.part"))
+
+
+def test_saved_files_get_the_mode_of_a_plain_open_not_a_private_one(tmp_path, im):
+    import os
+
+    plain = tmp_path / "plain.bin"
+    plain.write_bytes(b"x")
+    path = io.save_image(tmp_path / "im.npy", im)
+    assert os.stat(path).st_mode & 0o777 == os.stat(plain).st_mode & 0o777

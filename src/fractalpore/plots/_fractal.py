@@ -92,6 +92,13 @@ def succolarity_plot(result, ax=None):
     values = np.atleast_2d(result.values)
     for d, row in zip(directions, values):
         ax.semilogx(result.sizes, row, "o-", ms=3, label=d)
+    # ticks at the measured box sides, as plain numbers: matplotlib's own log labels run into
+    # each other when the sides span about a decade
+    from matplotlib.ticker import FixedLocator, NullLocator
+
+    ax.xaxis.set_major_locator(FixedLocator(np.asarray(result.sizes, dtype=float)))
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.xaxis.set_major_formatter(lambda value, _: f"{value:g}")
     ax.set_xlabel("box side $b$ (voxels)")
     ax.set_ylabel(r"succolarity $\sigma$" + (" (Eq. 41 as printed)" if result.normalization == "paper" else ""))
     ax.legend(title="direction")

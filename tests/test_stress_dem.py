@@ -3,8 +3,9 @@ a stiffness 100x the default, time steps at the stable limit, a very tall column
 
 Each run either settles to a static, physically sensible packing or stops with a clear error
 (ValueError at construction, InstabilityError or NotSettledError naming the knob); none returns
-NaN or runs on silently.  Beds are small (100-300 grains) so each runs in seconds.  The two
-xfail tests record DEM defects found here (reported to the DEM owner, not fixed in this file).
+NaN or runs on silently.  Beds are small (100-300 grains) so each runs in seconds.  Two DEM
+defects found here (a stable limit and a default step that ignored the dashpot) are fixed and
+their tests now pass.
 """
 
 import numpy as np
@@ -13,7 +14,6 @@ from numpy.testing import assert_allclose
 
 import fractalpore as fp
 from fractalpore import dem
-from fractalpore.dem.integrate import STABLE_FRACTION
 
 D = 1e-3  # grain diameter (the smallest one where the sizes vary), m
 
@@ -40,7 +40,7 @@ def interior_porosity(p):
 
 
 # ------------------------------------------------------------------ friction and restitution
-@pytest.mark.parametrize("restitution, safety", [(0.05, 0.02), (1.0, 0.1)])
+@pytest.mark.parametrize("restitution, safety", [(0.05, None), (1.0, 0.1)])
 def test_frictionless_and_rough_beds_settle_and_friction_loosens_them(restitution, safety):
     phi = {}
     for mu in (0.0, 1.0):
@@ -54,10 +54,9 @@ def test_frictionless_and_rough_beds_settle_and_friction_loosens_them(restitutio
     assert phi[1.0] > phi[0.0] + 0.04
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "DEM: the default dt = 0.1 t_c ignores the dashpot; at e = 0.05 (damping ratio 1.95) it is unstable: "
-    "with mu = 1 the energy guard trips at step 250, with mu = 0 the bed chatters (R ~ 2.6) and never "
-    "settles, no guard tripping (200,000 steps tried); safety = 0.02 settles both"))
+# Found here: with the undamped limit alone, the default dt = 0.1 t_c at e = 0.05 (damping ratio
+# 1.95) tripped the energy guard at step 250 (mu = 1) or chattered without settling (mu = 0);
+# the default is now 0.8 of the damped limit, 0.015 t_c.
 @pytest.mark.parametrize("mu", [0.0, 1.0])
 def test_strongly_damped_bed_settles_at_the_default_time_step(mu):
     sim = bed(friction=mu, restitution=0.05)
@@ -86,24 +85,20 @@ def test_stiffness_100x_the_default_settles_with_100x_smaller_overlaps():
 
 # ------------------------------------------------------------------ time step at the stable limit
 def test_time_step_just_above_the_stable_limit_is_refused():
-    t_c = bed().contact_time
+    limit = bed().stable_dt
     with pytest.raises(ValueError, match="above the stable limit"):
-        bed(dt=1.01 * STABLE_FRACTION * t_c)
+        bed(dt=1.01 * limit)
 
 
 def test_time_step_at_half_the_stable_limit_settles():
-    t_c = bed().contact_time
-    sim = bed(dt=0.5 * STABLE_FRACTION * t_c)
+    sim = bed(dt=0.5 * bed().stable_dt)
     assert_static_and_sound(sim, dem.settle(sim, progress=False))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "DEM: STABLE_FRACTION (0.26 t_c) ignores the dashpot (for e = 0.5 the damped limit is 0.78 of it); "
-    "at 0.99 of it the energy guard trips at step 900, at 0.9 at step 6,450, and 0.6-0.8 do not settle "
-    "in 20,000 steps; only <= 0.5 of it settles"))
+# Found here: the undamped limit (0.26 t_c) alone let an e = 0.5 bed trip the energy guard at
+# 0.99 and 0.9 of it and chatter unsettled at 0.6-0.8; the damped limit is 0.117 t_c.
 def test_time_step_just_below_the_stable_limit_settles():
-    t_c = bed().contact_time
-    sim = bed(dt=0.99 * STABLE_FRACTION * t_c)
+    sim = bed(dt=0.99 * bed().stable_dt)
     assert_static_and_sound(sim, dem.settle(sim, progress=False))
 
 

@@ -8,11 +8,17 @@ PFC-style local damping acts in the kicks: each component of the force (torque) 
 by alpha |F_k| in the direction that opposes the velocity component (angular velocity).
 
 Time step.  The contact of the two lightest grains has the shortest duration,
-t_c = pi sqrt(m_eff / k_n) with m_eff = m_min / 2, and the step is ``safety * t_c``.  Verlet
-on one spring is stable below (2 / pi) t_c; a grain held by z contacts to much heavier
-neighbours oscillates sqrt(z / 2) times faster than one contact, so with z = 12 (the most a
-sphere can have among equal neighbours) the stable limit is (2 / pi) sqrt(2 / 12) t_c, about
-0.26 t_c.  A ``dt`` above that is refused.
+t_c = pi sqrt(m_eff / k_n) with m_eff = m_min / 2, and the step is ``safety * t_c``.  The
+stiffest mode is a light grain held by z contacts to much heavier neighbours: omega =
+sqrt(z k_n / m), sqrt(z / 2) times faster than one contact, and its z dashpots add up to a
+damping ratio zeta' = zeta sqrt(z).  This scheme feeds the dashpot the half-step velocity, and
+for x'' = -omega^2 x - 2 zeta' omega x' it is stable for omega dt < 2 (sqrt(1 + zeta'^2) - zeta')
+(the Jury conditions on its 2 x 2 step matrix), so with z = 12, the most a sphere can have
+among equal neighbours, :func:`stable_fraction` gives
+dt / t_c < (2 / pi) sqrt(2 / 12) (sqrt(1 + 12 zeta^2) - sqrt(12) zeta): 0.26 undamped, 0.13 at
+e = 0.5, 0.019 at e = 0.05.  A ``dt`` above it is refused.  The undamped figure alone let
+e = 0.05 beds blow up and e = 0.5 beds at 0.6-0.8 of it chatter without settling
+(tests/test_stress_dem.py).
 """
 
 from __future__ import annotations
@@ -22,14 +28,28 @@ from numba import njit, prange
 
 from .space import _wrap
 
-__all__ = ["contact_time", "STABLE_FRACTION", "DEFAULT_SAFETY"]
+__all__ = ["contact_time", "stable_fraction", "DEFAULT_SAFETY", "DEFAULT_STABLE_SHARE"]
 
-#: Largest stable dt as a fraction of the shortest contact duration t_c (12 stiff contacts).
-STABLE_FRACTION = 2.0 / np.pi * np.sqrt(2.0 / 12.0)
 #: Default dt as a fraction of t_c.  Restitution is within 2 % of its set value only below
 #: t_c / 50; settling, where e matters little, is run at t_c / 10 (benchmarks/results/dem.md,
 #: "run time against error", measures the porosity at 0.05, 0.1 and 0.2).
 DEFAULT_SAFETY = 0.1
+#: Where DEFAULT_SAFETY t_c is above the damped stable limit (strong dashpots, e < 0.45), the
+#: default dt is this share of the limit instead.
+DEFAULT_STABLE_SHARE = 0.8
+#: The most contacts a sphere can have among equal neighbours.
+_MAX_CONTACTS = 12
+
+
+def stable_fraction(damping_ratio: float) -> float:
+    """Largest stable dt as a fraction of t_c for contacts of the given damping ratio (module notes).
+
+    >>> round(stable_fraction(0.0), 4)
+    0.2599
+    """
+    z = _MAX_CONTACTS
+    zeta = damping_ratio * np.sqrt(z)
+    return float(2.0 / np.pi * np.sqrt(2.0 / z) * (np.sqrt(1.0 + zeta * zeta) - zeta))
 
 
 def contact_time(masses: np.ndarray, stiffness: float) -> float:

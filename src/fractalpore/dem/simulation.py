@@ -30,7 +30,7 @@ from numba import njit
 
 from .._validation import as_finite_array, as_rng, check_int, check_real
 from .forces import _collect, _pair_forces
-from .integrate import DEFAULT_SAFETY, STABLE_FRACTION, _kick, _kick_drift, contact_time
+from .integrate import DEFAULT_SAFETY, DEFAULT_STABLE_SHARE, _kick, _kick_drift, contact_time, stable_fraction
 from .material import Material
 from .neighbors import build_neighbor_list, remap_history
 
@@ -163,7 +163,7 @@ class Simulation:
         (drawn from ``seed``); None starts at rest.
     dt : float or None
         Time step, s.  None: ``safety`` t_c with t_c = pi sqrt(m_eff/k_n) of the two lightest
-        grains; above ``STABLE_FRACTION`` t_c (0.26 t_c) it is refused.
+        grains; above the stable limit ``stable_dt`` it is refused.
     seed : int or numpy Generator
         Seed of the random initial velocities.
     skin : float or None
@@ -171,7 +171,8 @@ class Simulation:
     lid : bool
         Add a wall at z = L_z.
     safety : float
-        dt / t_c used when ``dt`` is None (default ``DEFAULT_SAFETY`` = 0.1).
+        dt / t_c used when ``dt`` is None.  None: ``DEFAULT_SAFETY`` = 0.1, or 0.8 of the stable
+        limit where 0.1 t_c is above that limit (strong dashpots, restitution below about 0.45).
     threads : int or None
         Numba threads for stepping; None: all of them from ``PARALLEL_MIN_GRAINS`` grains up,
         one below.
@@ -197,7 +198,7 @@ class Simulation:
 
     def __init__(
         self, radii, positions, box, periodic=(True, True, False), material=None, gravity=(0.0, 0.0, -9.81),
-        velocities=None, dt=None, seed=0, skin=None, lid=False, safety=DEFAULT_SAFETY, threads=None,
+        velocities=None, dt=None, seed=0, skin=None, lid=False, safety=None, threads=None,
         mass_scaling=1.0,
     ):
         radii = as_finite_array("radii", radii).reshape(-1)
@@ -260,15 +261,19 @@ class Simulation:
         self._zeta = material.damping_ratio
         self._rotation = material.friction > 0.0
         self.contact_time = contact_time(self.mass, self.stiffness)
+        fraction = stable_fraction(self._zeta)
+        #: Largest stable time step, s (integrate.stable_fraction of t_c).
+        self.stable_dt = fraction * self.contact_time
         if dt is None:
+            if safety is None:
+                safety = DEFAULT_SAFETY if DEFAULT_SAFETY <= fraction else DEFAULT_STABLE_SHARE * fraction
             dt = check_real("safety", safety, 0.0, low_inclusive=False) * self.contact_time
         dt = check_real("dt", dt, 0.0, low_inclusive=False)
-        limit = STABLE_FRACTION * self.contact_time
-        if dt > limit:
+        if dt > self.stable_dt:
             raise ValueError(
-                f"`dt` = {dt:.4g} s is above the stable limit {limit:.4g} s "
-                f"({STABLE_FRACTION:.2f} of the shortest contact duration t_c = {self.contact_time:.4g} s); "
-                f"use dt <= {limit:.4g}, e.g. dt=None for {DEFAULT_SAFETY} t_c"
+                f"`dt` = {dt:.4g} s ({dt / self.contact_time:.3g} t_c) is above the stable limit {self.stable_dt:.4g} s "
+                f"({fraction:.3g} of the shortest contact duration t_c = {self.contact_time:.4g} s at restitution "
+                f"{material.restitution:g}); use dt <= {self.stable_dt:.4g}, e.g. dt=None"
             )
         self.dt = dt
 
@@ -359,7 +364,7 @@ class Simulation:
             raise InstabilityError(
                 f"non-finite position, velocity or force {where} on grain {p} (radius {self.radii[p]:.4g}); "
                 f"likely cause: a time step too large for the stiffness (dt = {self.dt:.4g} s, "
-                f"stable limit {STABLE_FRACTION * self.contact_time:.4g} s) or non-finite input"
+                f"stable limit {self.stable_dt:.4g} s) or non-finite input"
             )
         frac_pairs = self._pdelta / np.minimum(self.radii[self._list.pair_i], self.radii[self._list.pair_j])
         wall_delta = self._wall_overlaps()
@@ -374,7 +379,8 @@ class Simulation:
             f"overlap of {frac:.3g} of the smaller radius (limit {MAX_OVERLAP}) between {who} {where}; "
             f"likely cause: a stiffness too low for the load or the impact speed (k_n = {self.stiffness:.4g} N/m: "
             "raise Material.stiffness, or insert the grains closer to the bed), grains placed overlapping, or a "
-            f"time step too large (dt = {self.dt / self.contact_time:.3g} t_c; the stable limit is {STABLE_FRACTION:.2f} t_c)"
+            f"time step too large (dt = {self.dt / self.contact_time:.3g} t_c; the stable limit is "
+            f"{self.stable_dt / self.contact_time:.3g} t_c)"
         )
 
     def _wall_overlaps(self) -> np.ndarray:

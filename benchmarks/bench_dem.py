@@ -219,10 +219,14 @@ def _cost_row(n, ratio, data):
 
 def accuracy(n, data, rows):
     r, x, box = mono_scene(n, seed=1)
-    for safety in (0.05, 0.1, 0.2):
+    for safety in (0.05, 0.1, 0.115, 0.2):
         for force_tol in (1e-2, 1e-3):
             try:
                 sim, p, wall = run_ours(r, x, box, 0.5, local_damping=0.7, safety=safety, force_tol=force_tol)
+            except ValueError as exc:  # above the damped stable limit: refused, as it should be
+                data["accuracy"].append({"safety": safety, "force_tol": force_tol, "refused": str(exc)})
+                rows.append([safety, force_tol, "refused: above the stable limit", "-", "-"])
+                continue
             except dem.NotSettledError as exc:  # a finding, not a crash: record it
                 data["accuracy"].append({"safety": safety, "force_tol": force_tol, "not_settled": str(exc)})
                 rows.append([safety, force_tol, "not settled", "max_steps", "-"])

@@ -62,8 +62,10 @@ def collect(folder: Path | None = None) -> Path:
         "",
         "Gathered by `python -m benchmarks` (see benchmarks/__main__.py and docs/benchmarks.md); each",
         "section below was written by its benchmark, which names the machine and the versions it ran on",
-        "in its first line. Peer tools are installed by the benchmarks themselves and timed in the same",
-        "process as ours, alternating (A B A B), and compared by the ratio of the medians.",
+        "in its first line (with the load average: the machine is shared). Peer tools are installed by the",
+        "benchmarks themselves and timed in the same process as ours, alternating (A B A B,",
+        "`benchmarks._common.alternate`), and compared by the ratio of the medians; a section measured",
+        "before the alternation was introduced (its date says so) gives single runs.",
         "",
         f"Collected {info['date']} on {info['cpu']} ({info['cores']} cores, {info['memory_gib']} GiB), "
         f"{info['numba_threads']} numba threads; {versions}. Peers installed now: {peers}.",

@@ -13,7 +13,7 @@ from ._version import __version__
 from . import analysis, dem, fit, fractals, io, metrics, study, swcc, theory
 from ._fitting import FitError
 from .grains import FractalGradation, Groups
-from .pack import pack
+from .pack import deposit, pack
 from .packing import Packing
 from .voxel import voxelize
 
@@ -24,6 +24,7 @@ __all__ = [
     "Groups",
     "Packing",
     "pack",
+    "deposit",
     "voxelize",
     "analysis",
     "dem",

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validation import as_rng, check_choice, check_int, check_real
+from ._validation import as_finite_array, as_rng, check_choice, check_int, check_real
 from .dem.insertion import random_cloud
 from .dem.material import Material
 from .dem.settling import settle
@@ -27,7 +27,7 @@ from .dem.simulation import Simulation
 from .grains import FractalGradation
 from .packing import Packing
 
-__all__ = ["pack", "PROTOCOLS"]
+__all__ = ["pack", "deposit", "PROTOCOLS"]
 
 #: Named deposition protocols: restitution, local damping, cloud solid fraction.
 PROTOCOLS = {
@@ -52,23 +52,8 @@ def pack(g: FractalGradation, n: int = 20000, friction: float = 0.5, seed=0, *, 
         compactness knob, Eq. 31).
     seed : int or numpy Generator
         Seed of the diameters and the insertion positions.
-    protocol : {"pfc", "liggghts"}
-        Deposition protocol (module notes); its parameters go into ``meta["protocol"]``.
-    width : float or None
-        Box edge in x and y (periodic), m.  None: the edge of a cube with the settled bed's
-        volume at a solid fraction of 0.6, so the bed is about as high as it is wide; at least
-        2.5 d_max.
-    density : float
-        Grain density, kg/m^3.
-    tol, force_tol : float
-        Static criterion of :func:`fractalpore.dem.settle`.
-    dt_safety : float or None
-        Time step as a fraction of the shortest contact duration (None: the DEM default).
-    mass_scaling : float
-        Density scaling of the lightest grains (:class:`fractalpore.dem.Simulation`); 1 keeps
-        the true masses.
-    progress : bool
-        Show a tqdm bar while settling.
+    protocol, width, density, tol, force_tol, dt_safety, mass_scaling, progress
+        As in :func:`deposit`; ``width`` None is at least 2.5 ``g.d_max``.
 
     Returns
     -------
@@ -87,15 +72,82 @@ def pack(g: FractalGradation, n: int = 20000, friction: float = 0.5, seed=0, *, 
     if not isinstance(g, FractalGradation):
         raise TypeError(f"`g` must be a fractalpore.FractalGradation, got {type(g).__name__}")
     n = check_int("n", n, 2)
+    rng = as_rng(seed)
+    diameters = g.sample(n, seed=rng)
+    if width is None:
+        width = max(_cube_width(0.5 * diameters), 2.5 * g.d_max)
+    meta = {"gradation": g.to_dict(), "n": n}
+    return deposit(0.5 * diameters, friction, rng, protocol=protocol, width=width, density=density, tol=tol,
+                   force_tol=force_tol, dt_safety=dt_safety, mass_scaling=mass_scaling, progress=progress,
+                   meta=meta, seed_label=seed if isinstance(seed, int) else None)
+
+
+def _cube_width(radii: np.ndarray) -> float:
+    """Edge of a cube holding the grains at a solid fraction of 0.6 (about the settled bed)."""
+    solid = float(4.0 / 3.0 * np.pi * (radii**3).sum())
+    return (solid / 0.6) ** (1.0 / 3.0)
+
+
+def deposit(radii, friction: float = 0.5, seed=0, *, protocol: str = "pfc", width: float | None = None,
+            density: float = 2650.0, tol: float = 1e-4, force_tol: float = 1e-3, dt_safety: float | None = None,
+            mass_scaling: float = 1.0, progress: bool = True, meta: dict | None = None, seed_label=None) -> Packing:
+    """Drop grains of the given radii as a loose cloud on a floor and settle them (any size mix).
+
+    The deposition of :func:`pack` for radii that do not come from a fractal gradation, such as
+    the bi-dispersed packings of the study's Figure 1 (``fractalpore.study.bidisperse_case``).
+
+    Parameters
+    ----------
+    radii : array_like of shape (n,)
+        Grain radii, m (n >= 2).
+    friction : float
+        Coulomb friction coefficient mu between grains and with the floor.
+    seed : int or numpy Generator
+        Seed of the insertion positions.
+    protocol : {"pfc", "liggghts"}
+        Deposition protocol (module notes); its parameters go into ``meta["protocol"]``.
+    width : float or None
+        Box edge in x and y (periodic), m.  None: the edge of a cube with the settled bed's
+        volume at a solid fraction of 0.6, so the bed is about as high as it is wide; at least
+        2.5 d_max.
+    density : float
+        Grain density, kg/m^3.
+    tol, force_tol : float
+        Static criterion of :func:`fractalpore.dem.settle`.
+    dt_safety : float or None
+        Time step as a fraction of the shortest contact duration (None: the DEM default).
+    mass_scaling : float
+        Density scaling of the lightest grains (:class:`fractalpore.dem.Simulation`); 1 keeps
+        the true masses.
+    progress : bool
+        Show a tqdm bar while settling.
+    meta : dict, optional
+        Extra entries for ``Packing.meta``.
+    seed_label : int or None
+        The seed to record in ``meta["seed"]`` (default: ``seed`` when it is an int).
+
+    Returns
+    -------
+    Packing
+        Periodic in x and y, floor at z = 0.
+
+    Examples
+    --------
+    >>> import numpy as np, fractalpore as fp
+    >>> radii = np.r_[np.full(40, 1e-3), np.full(80, 0.5e-3)]
+    >>> p = fp.deposit(radii, friction=0.5, seed=0, progress=False)
+    >>> p.n, p.meta["seed"]
+    (120, 0)
+    """
+    radii = as_finite_array("radii", radii).reshape(-1)
+    if radii.shape[0] < 2 or np.any(radii <= 0):
+        raise ValueError(f"`radii` must hold at least 2 radii, all > 0 (got {radii.shape[0]})")
     friction = check_real("friction", friction, 0.0)
     check_choice("protocol", protocol, tuple(PROTOCOLS))
     params = PROTOCOLS[protocol]
     rng = as_rng(seed)
-    diameters = g.sample(n, seed=rng)
-    radii = 0.5 * diameters
-    solid = float(np.pi / 6.0 * (diameters**3).sum())
     if width is None:
-        width = max((solid / 0.6) ** (1.0 / 3.0), 2.5 * g.d_max)
+        width = max(_cube_width(radii), 5.0 * float(radii.max()))
     width = check_real("width", width, 0.0, low_inclusive=False)
     positions, height = random_cloud(radii, width, solid_fraction=params["insertion_fraction"], seed=rng)
     material = Material(
@@ -104,10 +156,9 @@ def pack(g: FractalGradation, n: int = 20000, friction: float = 0.5, seed=0, *, 
     safety = {} if dt_safety is None else {"safety": dt_safety}
     sim = Simulation(radii, positions, box=(width, width, height), periodic=(True, True, False), material=material,
                      gravity=(0.0, 0.0, -9.81), mass_scaling=mass_scaling, **safety)
-    meta = {
-        "gradation": g.to_dict(),
-        "n": n,
-        "seed": seed if isinstance(seed, int) else None,
+    info = {
+        **(meta or {}),
+        "seed": seed_label if seed_label is not None else (seed if isinstance(seed, int) else None),
         "protocol": {"name": protocol, **params, "gravity": [0.0, 0.0, -9.81], "density": density},
     }
-    return settle(sim, tol=tol, force_tol=force_tol, progress=progress, meta=meta)
+    return settle(sim, tol=tol, force_tol=force_tol, progress=progress, meta=info)

@@ -289,9 +289,9 @@ def bidisperse_case(d_r: float, c_r: float, mu: float, seed: int, n: int = 800, 
     """One bi-dispersed gravity packing (PAPER Figure 1): its porosity f_p(d_r, c_r) at friction mu.
 
     ``n`` grains of two diameters, the large d_l = 1 mm and the small d_l / ``d_r``, in the
-    volume ratio ``c_r`` = c_l / c_s (Eq. 2-3), dropped as one random cloud and settled with
-    :func:`fractalpore.pack`'s default ``"pfc"`` protocol (same insertion, damping, stiffness
-    rule and static criterion), periodic in x and y with the box width ``fp.pack`` would choose.
+    volume ratio ``c_r`` = c_l / c_s (Eq. 2-3), dropped as one random cloud and settled by
+    :func:`fractalpore.deposit` with ``fp.pack``'s default ``"pfc"`` protocol (same insertion,
+    damping, stiffness rule, static criterion and box width).
     ``d_r = 1`` is the monodisperse packing whose porosity is phi1 (Figure 5).
 
     Returns ``porosity`` (exact, in the interior ``margin`` d_l away from floor and free
@@ -304,8 +304,7 @@ def bidisperse_case(d_r: float, c_r: float, mu: float, seed: int, n: int = 800, 
     import time
 
     from ._validation import check_real
-    from .dem import Material, Simulation, random_cloud, settle
-    from .pack import PROTOCOLS
+    from .pack import deposit
 
     d_r = check_real("d_r", d_r, 1.0)
     c_r = check_real("c_r", c_r, 0.0, low_inclusive=False)
@@ -322,17 +321,10 @@ def bidisperse_case(d_r: float, c_r: float, mu: float, seed: int, n: int = 800, 
             f"least one grain; raise `n` (above {int(np.ceil(max(c_r + d_r**3, (c_r + d_r**3) / c_r)))})"
         )
     radii = 0.5 * np.concatenate([np.full(n_large, d_large), np.full(n - n_large, d_small)])
-    params = PROTOCOLS["pfc"]
-    solid = float(np.pi / 6.0 * (8.0 * radii**3).sum())
-    width = max((solid / 0.6) ** (1.0 / 3.0), 2.5 * d_large)
     t0 = time.perf_counter()
-    positions, height = random_cloud(radii, width, solid_fraction=params["insertion_fraction"], seed=seed)
-    material = Material(restitution=params["restitution"], friction=mu, local_damping=params["local_damping"])
-    sim = Simulation(radii, positions, box=(width, width, height), periodic=(True, True, False), material=material,
-                     gravity=(0.0, 0.0, -9.81))
-    packing = settle(sim, progress=False, meta={"protocol": {"name": "pfc", **params}, "seed": seed})
+    packing = deposit(radii, friction=mu, seed=seed, protocol="pfc", progress=False)
     elapsed = time.perf_counter() - t0
-    bed = ((0.0, width), (0.0, width), (0.0, packing.surface_height()))
+    bed = ((0.0, packing.box[0]), (0.0, packing.box[1]), (0.0, packing.surface_height()))
     return {
         "porosity": packing.porosity(_interior(packing, margin * d_large, f"n = {n}, d_r = {d_r:g}, c_r = {c_r:g}")),
         "bed_porosity": packing.porosity(bed),

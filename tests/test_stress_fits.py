@@ -161,7 +161,6 @@ def test_porosity_law_flat_porosity_gives_beta_zero():
     assert_allclose([res.phi1, res.beta], [0.4, 0.0], atol=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="_fitting.r_squared: SS_tot of a flat y is round-off (1e-33), not 0, so R^2 = -11")
 def test_porosity_law_flat_porosity_reproduced_exactly_has_r2_one():
     assert theory.fit_porosity_law([2.1, 2.3, 2.5], 8.0, [0.4, 0.4, 0.4]).r2 == 1.0
 

@@ -24,10 +24,14 @@ __all__ = ["main", "build_parser"]
 # 160^3, so d_min spans 8 voxels (about 2,600 grains; the packing is most of the run time:
 # 4,300 grains at 3 d_max took 20 min on the loaded 2-core machine, docs/cli.md).  --full is
 # the paper's scale: 512^3 with d_min at 8 voxels, an interior of 8 d_max (about 51,000 grains).
+# Without --voxels the image keeps d_min at VOXELS_PER_DMIN voxels whatever A and --size are:
+# from 8 voxels per d_min up, porosity, D_bc, lacunarity, succolarity and the Weibull
+# parameters are within 1 % of a 512^3 image (benchmarks/results/resolution.md).
 DEFAULT_SIZE = 2.5
-DEFAULT_VOXELS = 160
 FULL_SIZE = 8.0
-FULL_VOXELS = 512
+VOXELS_PER_DMIN = 8
+DEFAULT_VOXELS = round(VOXELS_PER_DMIN * 8.0 * DEFAULT_SIZE)  # 160 at A = 8
+FULL_VOXELS = round(VOXELS_PER_DMIN * 8.0 * FULL_SIZE)  # 512 at A = 8
 
 #: Suction units the ``swcc`` command reads, as kPa per unit (cm: head of water at 20 degC).
 SUCTION_UNITS = {"Pa": 1e-3, "kPa": 1.0, "cm": None}
@@ -95,7 +99,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--size", type=_bounded(2.5, 50.0, low_open=False, high_open=False), default=None,
                      help=f"edge of the imaged interior cube in d_max, 2.5..50 (default {DEFAULT_SIZE:g}, {FULL_SIZE:g} with --full)")
     run.add_argument("--voxels", type=_bounded(8, 2048, low_open=False, high_open=False, kind=int), default=None,
-                     help=f"voxels along the x and y edges of the imaged interior, 8..2048 (default {DEFAULT_VOXELS}, {FULL_VOXELS} with --full)")
+                     help=f"voxels along the x and y edges of the imaged interior, 8..2048 (default: {VOXELS_PER_DMIN} per d_min, i.e. {VOXELS_PER_DMIN} A size: {DEFAULT_VOXELS} at the defaults, {FULL_VOXELS} with --full)")
     run.add_argument("--grains", type=_bounded(2, None, low_open=False, kind=int), default=None,
                      help="number of grains, >= 2 (default: enough for a bed 4.5 d_max higher than --size)")
     run.add_argument("--beta", type=_bounded(None, None), default=None,
@@ -240,7 +244,7 @@ def _cmd_run(args) -> int:
 
     out = _out_folder(args)
     size = args.size or (FULL_SIZE if args.full else DEFAULT_SIZE)
-    voxels = args.voxels or (FULL_VOXELS if args.full else DEFAULT_VOXELS)
+    voxels = args.voxels or min(2048, max(8, round(VOXELS_PER_DMIN * args.A * size)))
     progress = _progress(args)
     t0 = time.perf_counter()
     with report_folder(out) as folder:

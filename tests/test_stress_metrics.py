@@ -142,8 +142,8 @@ def test_one_pore_voxel_in_solid_is_a_point():
     assert_array_equal(metrics.succolarity(im, direction="all").values, 0.0)  # touches no face
     ps = metrics.pore_size_map(im)
     assert ps[3, 3, 3] == 1.0 and np.count_nonzero(ps) == 1
-    # one pore size cannot carry a two-parameter Weibull fit: refused, not NaN
-    with pytest.raises(ValueError, match="three distinct radii"):
+    # one pore size cannot carry a two-parameter Weibull fit: refused, naming the image, not NaN
+    with pytest.raises(ValueError, match="`im`: its pore size distribution.*three distinct radii"):
         analyze_image(im)
 
 

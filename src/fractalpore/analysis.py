@@ -124,7 +124,7 @@ def analyze_image(im, voxel_size: float | None = None, progress: bool = False) -
         suc = timed("succolarity", lambda: metrics.succolarity(im, sizes, direction="z+"))
         size_map = timed("pore size map", lambda: metrics.pore_size_map(im))
         psd = metrics.pore_size_distribution(size_map, voxel_size=voxel_size)
-        wb = timed("Weibull fit", lambda: fit.weibull(psd.radii, psd.cumulative))
+        wb = timed("Weibull fit", lambda: _weibull_of(psd))
         implied = timed("implied SWCC", lambda: swcc.from_pore_sizes(psd, voxel_size)) if physical else None
     return ImageAnalysis(
         shape=tuple(im.shape),
@@ -139,6 +139,16 @@ def analyze_image(im, voxel_size: float | None = None, progress: bool = False) -
         pore_size_map=size_map,
         timings=timings,
     )
+
+
+def _weibull_of(psd):
+    from . import fit
+
+    try:
+        return fit.weibull(psd.radii, psd.cumulative)
+    except ValueError as exc:  # the fit's own message names its argument, not the image
+        raise ValueError(f"`im`: its pore size distribution cannot be fitted by Eq. 44 ({exc}); the image needs "
+                         "pores of at least three sizes") from None
 
 
 @dataclass(frozen=True)

@@ -42,10 +42,12 @@ MAX_OVERLAP = 0.25
 ENERGY_CHECK_STEPS = 500
 #: Default Verlet skin as a fraction of the smallest diameter.
 DEFAULT_SKIN = 0.25
-#: Below this many grains a step runs on one thread: starting a parallel loop costs 10-300 us
-#: (the upper figure on this shared 2-core machine under load, where 2 threads ran a
-#: 4,000-grain step 10x slower than 1; benchmarks/results/dem.md), more than a small step.
-PARALLEL_MIN_GRAINS = 50000
+#: Below this many grains a step runs on one thread.  On 2 quiet cores (OpenMP layer) two
+#: threads stepped a settling bed 1.14-1.51x faster at 4,000 grains and 1.38-1.63x at 20,000,
+#: but on a loaded machine a parallel loop waits for a descheduled thread and 2 threads ran
+#: 2,000 grains 9x slower than 1 (benchmarks/results/dem.md); below 10,000 grains the gain
+#: is not worth that risk.
+PARALLEL_MIN_GRAINS = 10000
 #: stiffness=None sets k_n so that the load p d_max^2 compresses a contact by this fraction of d_min.
 STIFFNESS_OVERLAP = 0.005
 

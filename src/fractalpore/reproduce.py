@@ -28,7 +28,7 @@ from . import fit, study, theory
 from ._fitting import FitError, r_squared
 from ._validation import check_choice, check_int
 
-__all__ = ["Figure", "FIGURES", "Scale", "SCALES", "fractal_cases", "beta_cases", "map_cases", "BetaFit",
+__all__ = ["Figure", "FIGURES", "main", "Scale", "SCALES", "fractal_cases", "beta_cases", "map_cases", "BetaFit",
            "beta_from_slope", "Phi1LawFit", "fit_phi1_law", "Eq30Comparison", "compare_eq30", "UNSODA_CODES"]
 
 CACHE_NAME = "study_cache.h5"
@@ -927,3 +927,24 @@ FIGURES: dict[str, Figure] = {f.name: f for f in (
     Figure("fig23_24_25_weibull", "Figures 23-25: Weibull parameters, Eq. 45 and Eq. 46", fig23_24_25_weibull),
     Figure("fig26_swcc_unsoda", "Figure 26: Eq. 49 fitted to UNSODA drying curves", fig26_swcc_unsoda),
 )}
+
+
+def main(name: str, argv=None) -> None:
+    """The command line of one figure's script in examples/: ``--quick`` (default), ``--medium``
+    or ``--full``, ``--out`` and ``--seed``; prints the paths it wrote."""
+    import argparse
+
+    check_choice("name", name, tuple(FIGURES))
+    figure = FIGURES[name]
+    parser = argparse.ArgumentParser(description=figure.title)
+    scale = parser.add_mutually_exclusive_group()
+    scale.add_argument("--quick", dest="scale", action="store_const", const="quick", help="tiny scale (default)")
+    scale.add_argument("--medium", dest="scale", action="store_const", const="medium",
+                       help="the scale of docs/reproduction.md (about an hour of DEM for the whole study)")
+    scale.add_argument("--full", dest="scale", action="store_const", const="full", help="the paper's scale (hours)")
+    parser.set_defaults(scale="quick")
+    parser.add_argument("--out", default=f"out/{name}", help="output folder (default: %(default)s)")
+    parser.add_argument("--seed", type=int, default=0, help="first seed of every case (default: %(default)s)")
+    args = parser.parse_args(argv)
+    for path in figure.make(args.scale, args.out, seed=args.seed, progress=True):
+        print(path)

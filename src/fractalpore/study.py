@@ -10,7 +10,7 @@ and nothing finished is lost.
 Cache schema (format "fractalpore.study", version 1)::
 
     /                       attrs: format, format_version
-    /cases/<key>            one group per finished case; key = sha1 of (function, parameters)
+    /cases/<key>            one group per finished case; key = sha1 of (version, function, parameters)
         attrs: function, params (JSON), and every scalar result
         datasets: every array result (1D float64)
 
@@ -40,8 +40,13 @@ FORMAT_VERSION = 1
 
 
 def case_key(function: Callable, params: dict) -> str:
-    """Stable identifier of a case: sha1 of the function's qualified name and sorted parameters."""
-    text = json.dumps({"function": f"{function.__module__}.{function.__qualname__}", "params": params}, sort_keys=True)
+    """Stable identifier of a case: sha1 of the fractalpore version, the function's qualified
+    name and the sorted parameters (a cache made by another version is not reused: its
+    numbers may differ)."""
+    from ._version import __version__
+
+    text = json.dumps({"version": __version__, "function": f"{function.__module__}.{function.__qualname__}",
+                       "params": params}, sort_keys=True)
     return hashlib.sha1(text.encode()).hexdigest()[:16]
 
 

@@ -54,9 +54,10 @@ STIFFNESS_OVERLAP = 0.005
 _OK, _OVERLAP, _NONFINITE, _STALE = 0, 1, 2, 3
 
 
-# The stepping loop runs in compiled code: calling the four kernels from Python cost about
-# 30-100 us of dispatch per step (a whole 1,000-grain step takes ~270 us), so Python is
-# entered only to rebuild the list, to raise, and for the energy guard.
+# The stepping loop runs in compiled code: calling the kernels from Python cost 100-120 us of
+# dispatch per step under load (timed on a 1-grain scene; compiled, 5 us), while a whole
+# 1,000-grain step takes ~200 us, so Python is entered only to rebuild the list, to raise,
+# and for the energy guard.
 @njit(cache=True)
 def _forces_of(dt, x, v, w, f, t, fc, images, reference, inv_mass, inv_inertia, radii, mass, gravity, box, periodic,
                pair_i, pair_j, owner_start, in_start, in_pairs, hist, pf, pt, pdelta, wall_axis, wall_pos, wall_side,
@@ -172,7 +173,7 @@ class Simulation:
         Verlet skin, m (default a quarter of the smallest diameter).
     lid : bool
         Add a wall at z = L_z.
-    safety : float
+    safety : float or None
         dt / t_c used when ``dt`` is None.  None: ``DEFAULT_SAFETY`` = 0.1, or 0.8 of the stable
         limit where 0.1 t_c is above that limit (strong dashpots, restitution below about 0.45).
     threads : int or None

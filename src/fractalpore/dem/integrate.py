@@ -15,7 +15,7 @@ damping ratio zeta' = zeta sqrt(z).  This scheme feeds the dashpot the half-step
 for x'' = -omega^2 x - 2 zeta' omega x' it is stable for omega dt < 2 (sqrt(1 + zeta'^2) - zeta')
 (the Jury conditions on its 2 x 2 step matrix), so with z = 12, the most a sphere can have
 among equal neighbours, :func:`stable_fraction` gives
-dt / t_c < (2 / pi) sqrt(2 / 12) (sqrt(1 + 12 zeta^2) - sqrt(12) zeta): 0.26 undamped, 0.13 at
+dt / t_c < (2 / pi) sqrt(2 / 12) (sqrt(1 + 12 zeta^2) - sqrt(12) zeta): 0.26 undamped, 0.117 at
 e = 0.5, 0.019 at e = 0.05.  A ``dt`` above it is refused.  The undamped figure alone let
 e = 0.05 beds blow up and e = 0.5 beds at 0.6-0.8 of it chatter without settling
 (tests/test_stress_dem.py).

@@ -115,20 +115,12 @@ def test_size_ratio_20_settles_without_fines_tunnelling_or_large_overlaps():
     assert np.all(p.centers[:, 2] >= p.radii * 0.9)
 
 
-def test_tall_column_settles_with_bounded_floor_overlap():
-    # 300 grains in a 3 d wide column: a bed about 30 d high; the scene stiffness follows the load
-    sim = bed(n=300, width=3 * D)
+# grains in a 3 d wide column: a bed about 30 d high, and (slow) about 150 d high with 5x the
+# floor pressure; the scene stiffness follows the load
+@pytest.mark.parametrize("n, min_height", [(300, 25), pytest.param(1500, 120, marks=pytest.mark.slow)])
+def test_tall_column_settles_with_bounded_floor_overlap(n, min_height):
+    sim = bed(n=n, width=3 * D)
     p = dem.settle(sim, progress=False)
     assert_static_and_sound(sim, p)
-    assert p.surface_height() > 25 * D
-    assert 0.3 < interior_porosity(p) < 0.5
-
-
-@pytest.mark.slow
-def test_very_tall_column_settles_with_bounded_floor_overlap():
-    # 1,500 grains in a 3 d wide column: about 150 d high, floor pressure 5x the test above
-    sim = bed(n=1500, width=3 * D)
-    p = dem.settle(sim, progress=False)
-    assert_static_and_sound(sim, p)
-    assert p.surface_height() > 120 * D
+    assert p.surface_height() > min_height * D
     assert 0.3 < interior_porosity(p) < 0.5

@@ -98,7 +98,7 @@ def analyze_image(im, voxel_size: float | None = None, progress: bool = False) -
     """
     from tqdm.auto import tqdm
 
-    from . import fit, swcc
+    from . import swcc
 
     im = as_bool_image(im)
     physical = voxel_size is not None

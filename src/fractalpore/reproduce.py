@@ -10,7 +10,8 @@ them and making every figure computes each case once; a killed run resumes where
 Scales (:data:`SCALES`): ``"quick"`` (tiny beds and 64^3 images, a minute or two a figure on
 two cores: the examples' default and the tests'), ``"medium"`` (the scale of
 docs/reproduction.md: beds of about 1,000 grains, 128^3 images, three seeds) and ``"full"``
-(the paper's: 512^3 images, D 2.1..2.9 and mu 0..0.7 in steps of 0.1; hours of DEM).
+(the paper's: A = 8, 512^3 images, D 2.1..2.9 in steps of 0.1 and the study's frictions 0,
+0.1, 0.3, 0.5, 0.7; hours of DEM).
 
 matplotlib is imported inside the plotting code only (:mod:`fractalpore.plots`), so importing
 this module is cheap.  The fits behind the figures are public: :func:`fractalpore.theory.beta_from_slope`
@@ -122,7 +123,7 @@ SCALES = {
         size=4.0,
         voxels=512,
         D=tuple(np.round(np.arange(2.1, 2.95, 0.1), 1).tolist()),
-        mu=tuple(np.round(np.arange(0.0, 0.75, 0.1), 1).tolist()),
+        mu=(0.0, 0.1, 0.3, 0.5, 0.7),
         seeds=3,
         n_bidisperse=10000,
         beta_d_r=(1.0, 1.05, 1.1, 1.15, 1.2, 1.25, 1.3),

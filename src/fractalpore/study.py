@@ -522,15 +522,22 @@ def fractal_case(D: float, mu: float, seed: int, A: float = 8.0, size: float = 3
     D_bc and its R^2, lacunarity at the smallest and the largest box, succolarity z+ at the
     largest box, Weibull eta (in voxels and in d_min), lambda and R^2, the run time of each
     step, and the curves (box sizes with counts, lacunarity and succolarity values, the
-    cumulative pore-size curve in voxels).
+    cumulative pore-size curve in voxels).  Also the bed's own record: ``bed_porosity`` (floor
+    to free surface, the whole-specimen value), the DEM steps, the largest overlap over d_min
+    and the coordination number of the settled bed.
     """
     run = run_material(D=D, A=A, friction=mu, size=size, voxels=voxels, seed=seed, progress=False)
     a = run.analysis
     lac, suc, bc, psd, wb = a.lacunarity, a.succolarity, a.box_counting, a.pore_size_distribution, a.weibull
+    p = run.packing
     return {
         "porosity": a.porosity,
         "exact_porosity": run.exact_porosity,
-        "grains": run.packing.n,
+        "bed_porosity": p.porosity(((0.0, p.box[0]), (0.0, p.box[1]), (0.0, p.surface_height()))),
+        "grains": p.n,
+        "steps": int(p.meta["steps"]),
+        "max_overlap": float(p.meta["max_overlap_over_dmin"]),
+        "coordination": float(p.meta["coordination_number"]),
         "d_min_voxels": run.gradation.d_min / a.voxel_size,
         "D_bc": bc.dimension,
         "D_bc_r2": bc.r2,
@@ -620,6 +627,7 @@ def bidisperse_case(d_r: float, c_r: float, mu: float, seed: int, n: int = 800, 
         "n_small": n - n_large,
         "c_r_realised": n_large / ((n - n_large) / d_r**3),
         "max_overlap": float(packing.meta["max_overlap_over_dmin"]),
+        "steps": int(packing.meta["steps"]),
         "time_pack": elapsed,
     }
 

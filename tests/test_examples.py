@@ -7,17 +7,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fractalpore.reproduce import FIGURES
+from fractalpore.reproduce import BEYOND_PAPER, FIGURES
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def test_there_is_one_example_script_per_figure():
     assert sorted(p.stem for p in EXAMPLES.glob("fig*.py")) == sorted(FIGURES)
+    assert all((EXAMPLES / f"{name}.py").is_file() for name in BEYOND_PAPER)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", list(FIGURES))
+@pytest.mark.parametrize("name", list(FIGURES) + list(BEYOND_PAPER))
 def test_example_runs_quick_and_writes_its_png(name, tmp_path_factory):
     # one folder for all: the scripts share the sweep cache there, as the docs tell users to
     out = tmp_path_factory.getbasetemp() / "examples_quick"

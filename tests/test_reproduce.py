@@ -57,9 +57,10 @@ def test_make_refuses_an_unknown_scale_and_a_negative_seed(tmp_path):
 
 
 def test_scales_grow_from_quick_to_full_and_full_is_the_paper_grid():
+    # the study's grid: A = 8, D in steps of 0.1 and its five frictions (PAPER, section 3)
     q, m, f = SCALES["quick"], SCALES["medium"], SCALES["full"]
-    assert q.voxels <= 96 and m.voxels < f.voxels == 512
-    assert f.D == (2.1, 2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8, 2.9) and f.mu == (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7)
+    assert q.voxels <= 96 and m.voxels < f.voxels == 512 and f.A == 8.0
+    assert f.D == (2.1, 2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8, 2.9) and f.mu == (0.0, 0.1, 0.3, 0.5, 0.7)
     assert m.seeds >= 3 and f.seeds >= 3
     for sc in SCALES.values():
         assert sc.beta_d_r[0] == 1.0 and 1.0 in sc.map_d_r and set(sc.mu) <= set(f.mu)
@@ -94,3 +95,24 @@ def test_fig26_writes_the_numbers_the_code_before_the_refactor_of_reproduce_wrot
     for got, want in zip(written["samples"], reference["samples"]):
         keys = [k for k, v in want.items() if isinstance(v, float)]
         assert_allclose([got[k] for k in keys], [want[k] for k in keys], rtol=1e-9, atol=1e-12)
+
+
+def test_the_size_ratio_sweep_reuses_the_study_grid_at_its_own_size_ratio():
+    # the A sweep's A = 8 cases are the study grid's own, so they are computed once
+    full = SCALES["full"]
+    cases = reproduce.size_ratio_cases(full, seed=0)
+    assert sorted({c["A"] for c in cases}) == [2.0, 4.0, 8.0, 16.0]
+    assert len(cases) == len(full.size_ratios) * len(full.size_ratio_D) * len(full.size_ratio_mu)
+    grid = reproduce.fractal_cases(full, seed=0)
+    assert all(c in grid for c in cases if c["A"] == full.A)
+    # every image resolves d_min by at least 8 voxels (the floor for the study grid)
+    for A, size, voxels in full.size_ratios:
+        assert voxels / (size * A) >= 8
+    assert reproduce.size_ratio_cases(full, seed=2, A=16.0) == [c | {"seed": 2} for c in cases if c["A"] == 16.0]
+
+
+def test_figures_beyond_the_paper_have_the_same_interface_and_say_so():
+    assert not set(reproduce.BEYOND_PAPER) & set(FIGURES)
+    for name, fig in reproduce.BEYOND_PAPER.items():
+        assert fig.name == name and fig.title.startswith("Beyond the paper")
+        assert list(inspect.signature(fig.make).parameters)[:4] == ["scale", "out", "seed", "progress"]

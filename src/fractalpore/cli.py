@@ -39,7 +39,7 @@ from .report import (
     write_html,
     write_summary,
 )
-from .reproduce import FIGURES, SCALES
+from .reproduce import BEYOND_PAPER, FIGURES, SCALES
 from .swcc import CM_WATER_PER_PA, MODELS
 from .voxel import snap_to_voxels, voxelize
 
@@ -423,7 +423,12 @@ def build_parser() -> argparse.ArgumentParser:
         "figures", "make the study's figures (all by default) into a report folder with index.html", [report]
     )
     figs.add_argument(
-        "names", nargs="*", metavar="NAME", help="figures to make, e.g. fig05_mono_porosity (default all; see --list)"
+        "names",
+        nargs="*",
+        metavar="NAME",
+        help="figures to make, e.g. fig05_mono_porosity (default all of the paper's; see --list), or "
+        + ", ".join(BEYOND_PAPER)
+        + " (beyond the paper)",
     )
     figs.add_argument("--list", action="store_true", help="list the figures with their titles and exit")
     figs.add_argument(
@@ -981,16 +986,18 @@ def _cmd_sweep(args) -> int:
 
 # ---------------------------------------------------------------------------------- figures
 def _cmd_figures(args) -> int:
+    # the paper's figures are listed and made by default; those beyond it are made when named
+    every = {**FIGURES, **BEYOND_PAPER}
     if args.list:
         width = max(map(len, FIGURES), default=0)
         for name, figure in FIGURES.items():
             print(f"{name:<{width}}  {figure.title}")
         return 0
-    unknown = [n for n in args.names if n not in FIGURES]
+    unknown = [n for n in args.names if n not in every]
     if unknown:
         raise ValueError(
             f"argument NAME: unknown figure{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; "
-            "`fractalpore figures --list` lists them"
+            f"`fractalpore figures --list` lists the paper's, and {', '.join(BEYOND_PAPER)} go beyond it"
         )
     names = list(dict.fromkeys(args.names)) or list(FIGURES)
     scale = "full" if args.full else args.scale
@@ -1005,13 +1012,13 @@ def _cmd_figures(args) -> int:
         for name in tqdm(names, desc="figures", disable=not progress):
             start = time.perf_counter()
             paths = [
-                Path(p) for p in FIGURES[name].make(scale, folder, seed=args.seed, progress=progress, cache=args.cache)
+                Path(p) for p in every[name].make(scale, folder, seed=args.seed, progress=progress, cache=args.cache)
             ]
             files = [str(p.resolve().relative_to(folder.resolve())) for p in paths]
             made.append(
-                {"name": name, "title": FIGURES[name].title, "files": files, "time_s": time.perf_counter() - start}
+                {"name": name, "title": every[name].title, "files": files, "time_s": time.perf_counter() - start}
             )
-            pictures += [(f, f"{name}: {FIGURES[name].title}") for f in files if f.lower().endswith(".png")]
+            pictures += [(f, f"{name}: {every[name].title}") for f in files if f.lower().endswith(".png")]
         write_summary(
             folder,
             {

@@ -18,6 +18,10 @@ this module is cheap.  The fits behind the figures are public: :func:`fractalpor
 (Figure 6), :func:`~fractalpore.theory.fit_phi1_law` (5), :func:`~fractalpore.theory.compare_eq30` (8)
 and :func:`fractalpore.fit.empirical_relations` (12, 15, 17, 25); the study's printed laws are
 :data:`fractalpore.laws.LAWS`.  The one command line is ``fractalpore figures``.
+
+:data:`BEYOND_PAPER` holds figures the study did not make, made the same way: the A sweep
+(``size_ratio_law``: how each effect of D grows with ln A, against Eq. 30 and random close
+packing).
 """
 
 from __future__ import annotations
@@ -34,13 +38,25 @@ from ._serialize import Serializable, write_json
 from ._validation import check_choice, check_int
 from .analysis import run_material
 from .fractals import pore_dimension_ideal
+from .grains import FractalGradation
 from .laws import LAWS
 from .metrics import BoxCounting, Lacunarity, pore_size_distribution, pore_size_map
 from .packing import Packing
 from .theory import beta_from_slope, compare_eq30, fit_phi1_law
 from .voxel import snap_to_voxels
 
-__all__ = ["Figure", "FIGURES", "Scale", "SCALES", "fractal_cases", "beta_cases", "map_cases", "UNSODA_CODES"]
+__all__ = [
+    "Figure",
+    "FIGURES",
+    "BEYOND_PAPER",
+    "Scale",
+    "SCALES",
+    "fractal_cases",
+    "beta_cases",
+    "map_cases",
+    "size_ratio_cases",
+    "UNSODA_CODES",
+]
 
 CACHE_NAME = "study_cache.h5"
 
@@ -69,6 +85,12 @@ class Scale(Serializable):
     map_margin : float
         Interior margin of the map's packings, in large-grain diameters (a bed of few large
         grains is too low for the 2 d_l of the beta packings).
+    size_ratios : tuple of (A, size, voxels)
+        The A sweep, beyond the paper (:func:`size_ratio_cases`): for each size ratio A the
+        edge of the imaged interior in d_max and of the image in voxels.  Fewer grains where A
+        is small; at A = 16 the narrowest bed :func:`~fractalpore.analysis.run_material` allows.
+    size_ratio_D, size_ratio_mu : tuple of float
+        The grain-size fractal dimensions and frictions of the A sweep (one seed).
     """
 
     name: str
@@ -84,6 +106,9 @@ class Scale(Serializable):
     map_c_r: tuple
     map_mu: float
     map_margin: float
+    size_ratios: tuple = ()
+    size_ratio_D: tuple = (2.1, 2.5, 2.9)
+    size_ratio_mu: tuple = (0.0, 0.5)
 
 
 SCALES = {
@@ -101,6 +126,8 @@ SCALES = {
         map_c_r=(0.5, 1.0, 2.0),
         map_mu=0.5,
         map_margin=1.0,
+        size_ratios=((2.0, 2.5, 32), (4.0, 2.5, 64)),
+        size_ratio_D=(2.1, 2.9),
     ),
     "medium": Scale(
         "medium",
@@ -116,6 +143,7 @@ SCALES = {
         map_c_r=(0.25, 0.5, 1.0, 2.0, 4.0),
         map_mu=0.5,
         map_margin=1.0,
+        size_ratios=((2.0, 3.0, 64), (4.0, 3.0, 128), (8.0, 2.5, 256)),
     ),
     "full": Scale(
         "full",
@@ -131,6 +159,9 @@ SCALES = {
         map_c_r=(0.25, 0.5, 1.0, 2.0, 4.0),
         map_mu=0.5,
         map_margin=2.0,
+        # d_min spans 16 voxels up to A = 8 (whose cases are the study grid's); at A = 16 the
+        # bed is 2.5 d_max wide (7,900-22,000 grains) and d_min spans 12.8 voxels
+        size_ratios=((2.0, 4.0, 128), (4.0, 4.0, 256), (8.0, 4.0, 512), (16.0, 2.5, 512)),
     ),
 }
 
@@ -166,6 +197,26 @@ def beta_cases(sc: Scale, seed: int, mu=None, d_r=None) -> list[dict]:
         n=[sc.n_bidisperse],
         margin=[2.0],
     )
+
+
+def size_ratio_cases(sc: Scale, seed: int, A=None) -> list[dict]:
+    """Cases of :func:`fractalpore.study.fractal_case` of the A sweep (``sc.size_ratios``), one seed.
+
+    ``A``: only the size ratios listed (default every one of the scale).
+    """
+    return [
+        case
+        for ratio, size, voxels in sc.size_ratios
+        if A is None or ratio in np.atleast_1d(A)
+        for case in study.grid(
+            D=list(sc.size_ratio_D),
+            mu=list(sc.size_ratio_mu),
+            seed=[seed],
+            A=[float(ratio)],
+            size=[float(size)],
+            voxels=[int(voxels)],
+        )
+    ]
 
 
 def map_cases(sc: Scale, seed: int) -> list[dict]:
@@ -265,11 +316,13 @@ def fig01b_bidispersed_porosity(sc: Scale, out: Path, seed: int, progress: bool,
     ]
 
 
-def _phi1_beta(sc: Scale, out: Path, seed: int, progress: bool, cache):
-    """phi1 (mean interior porosity at d_r = 1) and beta (Figure 6 slope) for each friction of the scale."""
-    t = _sweep(study.bidisperse_case, beta_cases(sc, seed), out, cache, progress)
+def _phi1_beta(sc: Scale, out: Path, seed: int, progress: bool, cache, mu=None):
+    """phi1 (mean interior porosity at d_r = 1) and beta (Figure 6 slope) for each friction of
+    the scale (or of ``mu``)."""
+    frictions = sc.mu if mu is None else mu
+    t = _sweep(study.bidisperse_case, beta_cases(sc, seed, mu=frictions), out, cache, progress)
     phi1, beta = {}, {}
-    for mu in sc.mu:
+    for mu in frictions:
         rows = t["mu"] == mu  # every seed
         phi1[float(mu)] = float(np.mean(t["porosity"][rows & (t["d_r"] == 1.0)]))
         beta[float(mu)] = beta_from_slope(t["d_r"][rows], t["porosity"][rows])
@@ -733,6 +786,79 @@ def fig23_24_25_weibull(sc: Scale, out: Path, seed: int, progress: bool, cache) 
     ]
 
 
+def size_ratio_law(sc: Scale, out: Path, seed: int, progress: bool, cache) -> list[Path]:
+    """Beyond the paper: how the effect of D on porosity grows with ln A, against Eq. 30 and
+    the random close packing of the same gradation.
+
+    Eq. 30 says ln(phi / phi1) = beta ln A / (phi1 (1 + (3 - D)^2)): at each D and friction, a
+    line through the origin in ln A whose slope grows with D.  The A sweep
+    (:func:`size_ratio_cases`) measures it, with phi1 and beta from the scale's beta beds
+    (Figures 5-6) and A = 1 standing for the monodisperse bed.  Beside it, the porosity of
+    random close packing of each gradation (:func:`fractalpore.theory.random_close_packing`),
+    which no frictionless bed can go below.
+    """
+    t = _sweep(study.fractal_case, size_ratio_cases(sc, seed), out, cache, progress)
+    _, phi1, beta = _phi1_beta(sc, out, seed, progress, cache, mu=sc.size_ratio_mu)
+    ratios = np.array(sorted({float(a) for a in t["A"]}))
+    rcp = {
+        (float(A), float(D)): 1.0 - theory.random_close_packing(FractalGradation(D, 1.0, A))
+        for A in ratios
+        for D in sc.size_ratio_D
+    }
+    fig, axes = plots.new_figure(1, 2)
+    a, b = axes[0]
+    slopes = []
+    x = np.linspace(0.0, np.log(ratios.max()), 50)
+    for k, D in enumerate(sc.size_ratio_D):
+        for mu, marker in zip(sc.size_ratio_mu, "os^v"):
+            rows = sorted(t.rows(D=D, mu=mu, seed=seed), key=lambda i: t["A"][i])
+            ln_A = np.log(t["A"][rows])
+            y = np.log(t["porosity"][rows] / phi1[mu])
+            measured = float(ln_A @ y / (ln_A @ ln_A))  # least squares through the origin (A = 1)
+            predicted = beta[mu].beta / (phi1[mu] * (1.0 + (3.0 - D) ** 2))
+            slopes.append({"D": D, "mu": mu, "measured": measured, "eq30": predicted, "ln_A": ln_A, "ln_ratio": y})
+            a.plot(np.r_[0.0, ln_A], np.r_[0.0, y], marker, color=f"C{k}", ms=4, label=f"D = {D:g}, $\\mu_p$ = {mu:g}")
+            a.plot(x, predicted * x, "-" if mu == sc.size_ratio_mu[0] else "--", color=f"C{k}", lw=0.8)
+    a.axhline(0.0, color="0.7", lw=0.8)
+    a.set_xlabel("$\\ln A$, $A = d_{max} / d_{min}$")
+    a.set_ylabel("$\\ln(\\phi / \\phi_1)$")
+    a.set_title("points: DEM; lines: Eq. 30 with our $\\phi_1$, $\\beta$", fontsize="small")
+    a.legend(fontsize="x-small", ncol=2)
+    below = []
+    for k, A in enumerate(ratios):
+        for mu, marker in zip(sc.size_ratio_mu, "os^v"):
+            rows = sorted(t.rows(A=A, mu=mu, seed=seed), key=lambda i: t["D"][i])
+            b.plot(
+                t["D"][rows],
+                t["porosity"][rows],
+                marker + "-",
+                color=f"C{k}",
+                ms=4,
+                lw=0.8,
+                label=f"A = {A:g}, $\\mu_p$ = {mu:g}",
+            )
+            below += [int(i) for i in rows if t["porosity"][i] < rcp[(A, float(t["D"][i]))]]
+        b.plot(sc.size_ratio_D, [rcp[(A, D)] for D in sc.size_ratio_D], ":", color=f"C{k}", lw=1.5)
+    b.set_xlabel("grain-size fractal dimension $D$")
+    b.set_ylabel("porosity $\\phi$ (interior)")
+    b.set_title("dotted: random close packing (Farr & Groot 2009), no fit", fontsize="small")
+    b.legend(fontsize="x-small", ncol=2)
+    fig.suptitle(f"The A sweep, one seed ({sc.name} scale; the study used one A)", fontsize="small")
+    data = {
+        "scale": sc.to_dict(),
+        "phi1": phi1,
+        "beta": {m: v.beta for m, v in beta.items()},
+        "slopes": slopes,
+        "rcp_porosity": [{"A": A, "D": D, "porosity": p} for (A, D), p in rcp.items()],
+        "cases_below_rcp": [{k: float(t[k][i]) for k in ("A", "D", "mu", "porosity")} for i in below],
+    }
+    return [
+        plots.save_figure(fig, out / "size_ratio_law.png"),
+        t.to_csv(out / "size_ratio_cases.csv"),
+        write_json(out / "size_ratio_law.json", data),
+    ]
+
+
 #: Code 1092 (the only one the paper names) and seven others chosen by a rule that looks at no
 #: fit (docs/swcc.md, Figure 26): for each of the seven USDA textures other than 1092's with the
 #: most complete drying curves, the sample with the most points.
@@ -810,5 +936,17 @@ FIGURES: dict[str, Figure] = {
         ),
         Figure("fig23_24_25_weibull", "Figures 23-25: Weibull parameters, Eq. 45 and Eq. 46", fig23_24_25_weibull),
         Figure("fig26_swcc_unsoda", "Figure 26: Eq. 49 fitted to UNSODA drying curves", fig26_swcc_unsoda),
+    )
+}
+
+#: Figures the study did not make, with the same interface as :data:`FIGURES`.
+BEYOND_PAPER: dict[str, Figure] = {
+    f.name: f
+    for f in (
+        Figure(
+            "size_ratio_law",
+            "Beyond the paper: the effect of D on porosity against ln A (Eq. 30), with random close packing",
+            size_ratio_law,
+        ),
     )
 }

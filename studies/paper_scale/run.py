@@ -1,7 +1,7 @@
 """The study at the paper's scale (issue 15), run in the background in blocks, resumable.
 
 Every case goes through :func:`fractalpore.study.sweep` into ``study_cache.h5`` beside this
-file (numbers and curves, no images).  The cases are taken in the order of ``CHUNKS``, the
+file (numbers and curves, no images).  The cases are taken in the order of :func:`chunks`, the
 one that gives usable results first: one seed of the coarse grid (D = 2.1, 2.3, ..., 2.9)
 with its beta beds, then the cheap end of the A sweep, then the other seeds, then the fine D
 values, A = 16 and the Figure 1b map.  Each chunk is split into blocks of ``--block`` cases;
@@ -9,13 +9,17 @@ after each block the cache and ``log.jsonl`` are committed (``--commit``), so a 
 stopped loses at most the block in progress, and the next run starts where it stopped
 (cached cases are never recomputed).  No new block starts after ``--stop-at``.
 
-Run from the repository root::
+Run from the repository root, with the library imported from a worktree of its own that no
+one edits meanwhile (the workers import the library afresh for every block, and a case's cache
+key holds the code of its case function, not of the whole library)::
 
-    NUMBA_NUM_THREADS=1 nohup python studies/paper_scale/run.py --processes 2 --commit \\
-        --stop-at 20:05 > /tmp/study.out 2>&1 &
+    git worktree add --detach ../frozen HEAD
+    PYTHONPATH=../frozen/src NUMBA_NUM_THREADS=1 nohup python studies/paper_scale/run.py \\
+        --processes 2 --commit --stop-at 20:05 > /tmp/study.out 2>&1 &
 
-Two single-threaded worker processes: on two cores they finish about 1.9x the cases of one
-process with two threads, which gains 1.3-1.6x on a bed (benchmarks/results/dem_defaults.md).
+Two worker processes of one thread each keep both cores busy through the whole case (DEM and
+image); one process with two threads gains only 1.3-1.6x on a bed of a few thousand grains
+(benchmarks/results/dem_defaults.md).
 The budget is in BUDGET.md; what was run is in log.jsonl and the cache.
 """
 
@@ -32,7 +36,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from fractalpore import study
-from fractalpore.reproduce import SCALES, beta_cases, fractal_cases, map_cases
+from fractalpore.reproduce import SCALES, beta_cases, fractal_cases, map_cases, size_ratio_cases
 
 HERE = Path(__file__).resolve().parent
 CACHE = HERE / "study_cache.h5"
@@ -41,16 +45,6 @@ FULL = SCALES["full"]
 ONE_SEED = replace(FULL, seeds=1)  # the case builders take seeds seed, seed + 1, ...: one at a time here
 COARSE_D = (2.1, 2.3, 2.5, 2.7, 2.9)
 FINE_D = (2.2, 2.4, 2.6, 2.8)
-#: The A sweep: image edge so that d_min spans 16 voxels at A <= 8; at A = 16 the bed is the
-#: narrowest run_material allows (2.5 d_max, 7,900-22,000 grains) and d_min spans 12.8 voxels.
-A_SWEEP = {2.0: (4.0, 128), 4.0: (4.0, 256), 8.0: (FULL.size, FULL.voxels), 16.0: (2.5, 512)}
-A_SWEEP_D = (2.1, 2.5, 2.9)
-A_SWEEP_MU = (0.0, 0.5)
-
-
-def a_sweep_cases(A: float) -> list[dict]:
-    size, voxels = A_SWEEP[A]
-    return study.grid(D=list(A_SWEEP_D), mu=list(A_SWEEP_MU), seed=[0], A=[A], size=[size], voxels=[voxels])
 
 
 def chunks() -> list[tuple[str, object, list[dict]]]:
@@ -61,10 +55,10 @@ def chunks() -> list[tuple[str, object, list[dict]]]:
         out.append((f"fractal A=8 coarse D, seed {seed}", study.fractal_case, coarse))
         out.append((f"beta beds, seed {seed}", study.bidisperse_case, beta_cases(ONE_SEED, seed)))
         if seed == 0:
-            out.append(("A sweep, A = 2 and 4", study.fractal_case, a_sweep_cases(2.0) + a_sweep_cases(4.0)))
+            out.append(("A sweep, A = 2 and 4", study.fractal_case, size_ratio_cases(FULL, 0, A=(2.0, 4.0))))
     for seed in range(FULL.seeds):
         out.append((f"fractal A=8 fine D, seed {seed}", study.fractal_case, fractal_cases(ONE_SEED, seed, D=FINE_D)))
-    out.append(("A sweep, A = 16", study.fractal_case, a_sweep_cases(16.0)))
+    out.append(("A sweep, A = 16", study.fractal_case, size_ratio_cases(FULL, 0, A=16.0)))
     out.append(("Figure 1b map", study.bidisperse_case, map_cases(FULL, 0)))
     return out
 

@@ -195,33 +195,6 @@ def test_fit_error_is_a_runtime_error_users_can_catch():
     assert issubclass(FitError, RuntimeError)
 
 
-@pytest.mark.parametrize("model", swcc.MODELS)
-def test_analytic_jacobian_equals_central_differences(model):
-    from fractalpore.swcc import _fit, _models
-
-    spec = _fit.MODEL_SPECS[model]
-    log_psi = _models._log_suction(np.concatenate([[0.0], np.geomspace(0.1, 1e5, 40)]))
-    z = {
-        "weibull": [np.log(300), np.log(0.6)],
-        "van_genuchten": [np.log(0.01), np.log(0.6)],
-        "brooks_corey": [np.log(40), np.log(0.4)],
-        "kosugi": [np.log(500), np.log(1.8)],
-        "assouline": [np.log(30), np.log(0.6), 1 / 3e4],
-    }[model]
-    z = np.array(z)
-    grad = spec.grad(log_psi, *_fit._shape_from_z(spec, z))
-    for k in range(z.size):
-        h = 1e-11 if spec.shape[k].kind == "reciprocal" else 1e-6
-        up, down = z.copy(), z.copy()
-        up[k] += h
-        down[k] -= h
-        numeric = (
-            spec.se(log_psi, *_fit._shape_from_z(spec, up)) - spec.se(log_psi, *_fit._shape_from_z(spec, down))
-        ) / (2 * h)
-        assert np.isfinite(grad[k]).all()
-        assert_allclose(grad[k], numeric, atol=1e-8 * max(1.0, np.abs(numeric).max()))
-
-
 def test_aicc_adds_the_small_sample_correction_and_is_undefined_for_n_at_most_k_plus_1():
     psi = np.array([0, 10, 30, 100, 300, 1000, 3000, 15000.0])
     f = swcc.fit(psi, swcc.weibull(psi, 0.05, 0.42, a=120.0, lam=0.9) + 1e-3 * np.sin(psi), "weibull")

@@ -1,4 +1,4 @@
-"""The SWCC model functions: their limits, monotonicity, special points and the Eq. 49/50 link."""
+"""The SWCC model functions: their limits, monotonicity, special points, the Eq. 49/50 link and their derivatives."""
 
 import numpy as np
 import pytest
@@ -82,10 +82,16 @@ def test_assouline_with_infinite_psi_L_is_eq49_with_a_equal_xi_to_one_over_lam()
     )
 
 
-def test_assouline_reaches_theta_r_at_psi_L_and_stays():
-    theta = swcc.assouline([1e3, 1e4, 1e5], 0.05, 0.45, xi=30.0, lam=0.6, psi_L=1e4)
-    assert theta[0] > 0.05
-    assert_allclose(theta[1:], 0.05, rtol=0, atol=0)
+def test_assouline_reaches_theta_r_at_psi_L_not_before_and_stays():
+    theta = swcc.assouline([1e3, 0.99e4, 1e4, 1e5], 0.05, 0.45, xi=30.0, lam=0.6, psi_L=1e4)
+    assert np.all(theta[:2] > 0.05)
+    assert_allclose(theta[2:], 0.05, rtol=0, atol=0)
+
+
+def test_assouline_halfway_to_psi_L_has_the_water_content_of_eq50_by_hand():
+    # psi = psi_L / 2 = 50: 1/psi - 1/psi_L = 0.01, xi 0.01^lam = 1, so Se = 1 - 1/e
+    theta = swcc.assouline(50.0, 0.05, 0.45, xi=100.0, lam=1.0, psi_L=100.0)
+    assert_allclose(theta, 0.05 + 0.40 * (1.0 - np.exp(-1.0)), rtol=1e-14)
 
 
 def test_models_keep_the_shape_of_psi():
@@ -123,3 +129,40 @@ def test_other_models_refuse_their_bad_parameters():
         swcc.assouline(10.0, 0.0, 0.4, xi=1.0, lam=1.0, psi_L=np.nan)
     with pytest.raises(ValueError, match=r"`psi_L` must be in \(0, inf\)"):
         swcc.assouline(10.0, 0.0, 0.4, xi=1.0, lam=1.0, psi_L=-5.0)
+
+
+# Shape parameters (native units) at which each model's derivative is checked: a typical loam,
+# a steep curve and a flat one; Assouline also with psi_L held at infinity (z = 1/psi_L = 0),
+# where the fits of UNSODA curves most often end.  The Brooks-Corey air entries avoid the grid's
+# suctions, where Se has its kink.
+JACOBIAN_POINTS = {
+    "weibull": [(300.0, 0.6), (5.0, 2.5), (2e4, 0.15)],
+    "van_genuchten": [(0.01, 1.6), (0.5, 3.0), (1e-4, 1.1)],
+    "brooks_corey": [(40.0, 0.4), (2.0, 2.0), (700.0, 0.1)],
+    "kosugi": [(500.0, 1.8), (3.0, 0.3), (1e4, 5.0)],
+    "assouline": [(30.0, 0.6, 3e4), (1e3, 1.5, 2e3), (0.5, 0.2, np.inf)],
+}
+
+
+@pytest.mark.parametrize("model", sorted(JACOBIAN_POINTS))
+def test_analytic_jacobian_equals_central_differences(model):
+    # the fitter's exact Jacobian dSe/dz, z its internal parameters (ln p, ln(n - 1), 1/psi_L),
+    # against central differences of Se itself at several parameter points
+    from fractalpore.swcc import _fit, _models
+
+    spec = _fit.MODEL_SPECS[model]
+    log_psi = _models._log_suction(np.concatenate([[0.0], np.geomspace(0.1, 1e5, 40)]))
+    for native in JACOBIAN_POINTS[model]:
+        z = np.array([_fit._to_z(p.kind, v) for p, v in zip(spec.shape, native)])
+        grad = spec.grad(log_psi, *_fit._shape_from_z(spec, z))
+        for k in range(z.size):
+            # 1/psi_L lives on the scale of 1/psi (1e-5 at the largest suction): a step of 1e-6 of it
+            h = 1e-6 * (abs(z[k]) + 1e-5) if spec.shape[k].kind == "reciprocal" else 1e-6
+            up, down = z.copy(), z.copy()
+            up[k] += h
+            down[k] -= h
+            numeric = (
+                spec.se(log_psi, *_fit._shape_from_z(spec, up)) - spec.se(log_psi, *_fit._shape_from_z(spec, down))
+            ) / (2 * h)
+            assert np.isfinite(grad[k]).all()
+            assert_allclose(grad[k], numeric, atol=1e-8 * max(1.0, np.abs(numeric).max()), err_msg=f"{native}, z[{k}]")

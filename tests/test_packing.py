@@ -99,6 +99,36 @@ def test_interior_excludes_floor_and_free_surface():
         p.interior(1.5)
 
 
+def stepped_bed(heights, cell):
+    """Columns of stacked spheres of diameter ``cell`` on a square grid, column (i, j) holding heights[i, j] spheres."""
+    r = cell / 2.0
+    c = [(r + cell * i, r + cell * j, r + cell * k) for (i, j), h in np.ndenumerate(heights) for k in range(h)]
+    return np.array(c, float), np.full(len(c), r)
+
+
+def test_surface_height_is_the_median_column_top_when_the_bed_rises_along_y():
+    # 5 x 5 columns of side d = 0.25 (a binary fraction: the 1.25 box holds exactly 5 cells);
+    # along y the columns hold 1 to 5 spheres, tops 0.25 to 1.25, five columns each: the
+    # median of the 25 tops is 0.75
+    heights = np.tile(np.arange(1, 6), (5, 1))  # heights[i, j] = j + 1
+    c, r = stepped_bed(heights, 0.25)
+    along_y = fp.Packing(c, r, box=(1.25, 1.25, 3))
+    assert_allclose(along_y.surface_height(), 0.75, rtol=1e-12)
+    # the same bed turned to rise along x has the same surface
+    along_x = fp.Packing(c[:, [1, 0, 2]], r, box=(1.25, 1.25, 3))
+    assert_allclose(along_x.surface_height(), 0.75, rtol=1e-12)
+
+
+def test_interior_keeps_margin_from_side_walls_on_walled_x_and_y():
+    c, r = stepped_bed(np.full((8, 12), 4), 0.25)  # a flat bed 1.0 high in a 2 x 3 box
+    walled = closed(c, r, box=(2, 3, 4))
+    assert_allclose(walled.surface_height(), 1.0, rtol=1e-12)
+    assert_allclose(walled.interior(0.3), [[0.3, 1.7], [0.3, 2.7], [0.3, 0.7]], rtol=1e-12)
+    # walls on x only: y keeps its whole periodic length
+    x_walls = fp.Packing(c, r, box=(2, 3, 4), periodic=(False, True, False))
+    assert_allclose(x_walls.interior(0.3), [[0.3, 1.7], [0.0, 3.0], [0.3, 0.7]], rtol=1e-12)
+
+
 def test_save_load_round_trip_is_exact(tmp_path):
     rng = np.random.default_rng(1)
     p = fp.Packing(
@@ -154,15 +184,21 @@ def test_truncated_corrupt_and_foreign_files_give_clear_errors(tmp_path):
         fp.Packing.load(tmp_path / "missing.h5")
 
 
-def test_vtk_export_is_valid_polydata(tmp_path):
+def test_vtk_export_holds_each_sphere_centre_radius_and_diameter(tmp_path):
     import xml.etree.ElementTree as ET
 
     p = closed([[0.5, 0.5, 0.5], [0.2, 0.2, 0.2]], [0.2, 0.1])
     root = ET.parse(p.to_vtk(tmp_path / "p.vtp")).getroot()
     piece = root.find("PolyData/Piece")
     assert piece.get("NumberOfPoints") == "2"
-    radius = [a for a in piece.iter("DataArray") if a.get("Name") == "radius"][0]
-    assert_allclose([float(v) for v in radius.text.split()], [0.2, 0.1])
+
+    def values(array):
+        return [float(v) for v in array.text.split()]
+
+    fields = {a.get("Name"): values(a) for a in piece.find("PointData").iter("DataArray")}
+    assert_allclose(fields["radius"], [0.2, 0.1])
+    assert_allclose(fields["diameter"], [0.4, 0.2])  # what ParaView's Glyph filter scales by
+    assert_allclose(values(piece.find("Points/DataArray")), [0.5, 0.5, 0.5, 0.2, 0.2, 0.2])
 
 
 @pytest.mark.parametrize(

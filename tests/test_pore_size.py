@@ -276,6 +276,30 @@ def test_distribution_of_a_map_equals_distribution_of_its_image():
     assert_allclose(a.radii, b.radii)
 
 
+def test_distribution_of_a_map_without_pore_counts_the_voxels_above_zero():
+    # a hand-built map: 16 voxels of size 1, 8 of size 2.5, the other 40 solid (0)
+    ps = np.zeros((4, 4, 4), np.float32)
+    ps[0] = 1.0
+    ps[1, :2] = 2.5
+    psd = pore_size_distribution(ps)
+    assert psd.pore_voxels == 24
+    assert_allclose(psd.radii, [1.0, 2.5])
+    assert_allclose(psd.cumulative, [16 / 24, 1.0], rtol=1e-15)
+
+
+def test_ball_tables_by_hand_centres_below_the_smallest_radius_paint_nothing():
+    # radii 1.5 and 2: a centre fits the ball of r when sqrt(k) >= r (k = 3 for 1.5, k = 4 for 2),
+    # which covers the squared distances n with sqrt(n) < r (n <= 2 and n <= 3); k = 0, 1, 2 fit
+    # none, so they paint nothing: T = -1 and the value 0 that a solid voxel has
+    T, V = _ball_tables(5, np.array([1.5, 2.0]))
+    assert_array_equal(T, [-1, -1, -1, 2, 3, 3])
+    assert_array_equal(V, np.array([0.0, 0.0, 0.0, 1.5, 2.0, 2.0], np.float32))
+    # the exact map: the centre with EDT sqrt(k) paints sqrt(k) on n <= k - 1
+    T, V = _ball_tables(4, None)
+    assert_array_equal(T, [-1, 0, 1, 2, 3])
+    assert_allclose(V, np.sqrt([0, 1, 2, 3, 4]), rtol=1e-7)
+
+
 def test_bad_input_is_refused_with_the_argument_named():
     im = random_spheres((10, 10, 10), 3, 2, 4, 0)
     with pytest.raises(ValueError, match="no solid voxel"):
@@ -284,6 +308,8 @@ def test_bad_input_is_refused_with_the_argument_named():
         pore_size_map(np.zeros((5, 5, 5), bool))
     with pytest.raises(ValueError, match="`radii` must all be > 0"):
         pore_size_map(im, radii=[1, -2])
+    with pytest.raises(ValueError, match="`radii` must all be > 0"):
+        pore_size_map(im, radii=[0.0, 1])  # a ball of radius 0 covers no voxel
     with pytest.raises(ValueError, match="`radii` must list at least one"):
         pore_size_map(im, radii=[])
     with pytest.raises(ValueError, match="`method` must be one of"):

@@ -84,6 +84,15 @@ def test_fit_refuses_data_that_cannot_determine_beta():
     assert issubclass(FitError, RuntimeError)
 
 
+@pytest.mark.parametrize("D", [0.0, 3.0])
+def test_fractal_dimensions_at_the_edges_0_and_3_are_refused_naming_D(D):
+    # PAPER Eq. 1's range 0 < D < 3 is open: its two ends are outside it
+    with pytest.raises(ValueError, match="`D` must be in \\(0, 3\\)"):
+        theory.fit_porosity_law([D, 2.5], 8.0, [0.30, 0.31])
+    with pytest.raises(ValueError, match="`D` must be in \\(0, 3\\)"):
+        theory.fractal_porosity(D, 8.0, 0.4, -0.1)
+
+
 @pytest.mark.parametrize(
     "call, match",
     [

@@ -100,6 +100,14 @@ def test_auto_fit_range_on_the_sponge_keeps_every_unsaturated_size():
     assert_allclose(bc.dimension, fractals.menger_dimension, rtol=0, atol=1e-9)
 
 
+def test_auto_fit_range_fits_when_exactly_three_sizes_leave_a_box_without_pore():
+    # the level-3 sponge at s = 1, 3, 9, 27: the single 27-box holds sponge, the other three sizes
+    # each leave boxes empty, the fewest a scaling range can be found on
+    bc = metrics.box_counting(fractals.menger_sponge(3), sizes=[1, 3, 9, 27], fit_range="auto")
+    assert bc.fit_range == (1, 9)
+    assert_allclose(bc.dimension, fractals.menger_dimension, rtol=0, atol=1e-9)
+
+
 def test_auto_fit_range_leaves_out_sizes_where_every_box_holds_pore():
     # a dense image: above the largest solid feature every box holds pore, N = (n/s)^3 exactly,
     # a straight line of slope 3 that must not be taken for the scaling range

@@ -89,6 +89,22 @@ def test_large_box_sides_stay_exact_on_every_word_plan():
         assert value == (s2 * positions) / (s1 * s1)
 
 
+def test_the_16_bit_table_serves_box_sides_up_to_72_in_at_most_six_slices():
+    # a slice of an r-box holds r^2 * depth voxels and must hold fewer than 2^16 for the 16-bit
+    # table; depth = 65535 // r^2 is 12 at r = 72 (six slices of 72 * 72 * 12 = 62,208 voxels)
+    # and at r = 73, which would need seven: the 32-bit table (4 bytes a voxel, not 2) from there
+    from fractalpore.metrics._lacunarity import _word_plan
+
+    dtype, mask, cuts = _word_plan(72)
+    assert dtype is np.uint16 and mask == 0xFFFF
+    assert_array_equal(cuts, [0, 12, 24, 36, 48, 60, 72])
+    assert 72 * 72 * 12 < 2**16
+    dtype, mask, cuts = _word_plan(73)
+    assert dtype is np.int32 and mask == -1
+    assert_array_equal(cuts, [0, 73])
+    assert_array_equal(_word_plan(40)[2], [0, 40])  # 40^3 = 64,000 voxels: one slice
+
+
 @settings(max_examples=15, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),

@@ -96,3 +96,17 @@ def test_a_regressor_without_spread_raises_fit_error(sweep):
     flat = {"porosity": np.full(5, 0.4), "succolarity": np.linspace(0.3, 0.4, 5)}
     with pytest.raises(FitError, match="Eq. 42"):
         fit.empirical_relations(flat)
+
+
+def test_a_large_regressor_that_differs_only_by_round_off_raises_fit_error():
+    # D / sqrt(porosity) = 7 in every row, so Eq. 46's regressor exp(7) = 1097 is one value;
+    # round-off separates the rows by 2e-15 of it (2e-12 absolute), a spread the flat-x test
+    # must measure against the regressor's size, not against 1
+    from fractalpore.laws import LAWS
+
+    D = np.array([2.1, 2.3, 2.5, 2.7, 2.9])
+    phi = (D / 7.0) ** 2
+    x = LAWS["Eq. 46"].regressor_values(D, phi)
+    assert 0 < np.ptp(x) < 1e-14 * x.max()
+    with pytest.raises(FitError, match="Eq. 46"):
+        fit.empirical_relations({"D": D, "porosity": phi, "lam": np.linspace(1.0, 2.0, 5)})

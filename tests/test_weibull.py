@@ -64,6 +64,22 @@ def test_fit_of_a_measured_pore_size_curve():
     assert psd.radii[0] < w.eta < psd.radii[-1]
 
 
+def test_an_optimum_within_a_thousandth_of_a_bound_is_refused_and_one_just_beyond_is_kept():
+    # the bounds are eta <= 1e6 r_max and lam >= 1e-6; the solver can stop a hair inside one with
+    # no active bound reported, so an optimum within 0.1 % of a bound counts as on it.  Exact
+    # curves put the optimum where asked: 0.05 % inside a bound is refused, 0.2 % is fitted
+    r = np.linspace(1.0, 20.0, 40)
+    eta_max = 1e6 * r.max()
+    with pytest.raises(fp.FitError, match="ran to a bound"):
+        fit.weibull(r, weibull_curve(r, (1 - 5e-4) * eta_max, 1.0))
+    w = fit.weibull(r, weibull_curve(r, (1 - 2e-3) * eta_max, 1.0))
+    assert_allclose([w.eta, w.lam], [(1 - 2e-3) * eta_max, 1.0], rtol=1e-6)
+    with pytest.raises(fp.FitError, match="ran to a bound"):
+        fit.weibull(r, weibull_curve(r, 1.0, (1 + 5e-4) * 1e-6))
+    w = fit.weibull(r, weibull_curve(r, 1.0, (1 + 2e-3) * 1e-6))
+    assert_allclose([w.eta, w.lam], [1.0, (1 + 2e-3) * 1e-6], rtol=1e-6)
+
+
 def test_too_few_points_or_non_monotone_input_is_refused():
     with pytest.raises(ValueError, match="at least three distinct radii"):
         fit.weibull([1, 2, 2], [0.1, 0.5, 0.6])

@@ -5,6 +5,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from fractalpore import dem
+from fractalpore.dem.integrate import DEFAULT_SAFETY
+from fractalpore.dem.simulation import CONTACT_RESOLUTION
 
 R = 1e-3  # m
 RHO = 2650.0
@@ -52,6 +54,14 @@ def test_clipped_force_restitution_formula_matches_simulation():
     assert_allclose(dem.restitution_of(zeta), 0.397, atol=1e-3)
     for e in (0.1, 0.3, 0.7):
         assert_allclose(dem.restitution_of(dem.damping_ratio_for(e)), e, rtol=1e-10)
+
+
+def test_critical_damping_returns_exp_minus_2_and_is_found_exactly_from_it():
+    # zeta = 1: delta = v0 t exp(-w t); the clipped force k delta + c delta' vanishes with
+    # delta'' at t = 2 / w, where delta' = -v0 exp(-2).  e = exp(-2) is where the search for zeta
+    # first brackets [0, 1]: its end is the root, returned exactly, not approached to 1e-12
+    assert_allclose(dem.restitution_of(1.0), np.exp(-2.0), rtol=1e-15)
+    assert dem.damping_ratio_for(np.exp(-2.0)) == 1.0
 
 
 def test_elastic_collision_restitution_is_one():
@@ -165,6 +175,31 @@ def test_time_step_above_the_stable_limit_is_refused_with_the_limit():
     mat = dem.Material(stiffness=K)
     with pytest.raises(ValueError, match="above the stable limit"):
         dem.Simulation([R], [[5e-3, 5e-3, R]], box=(1e-2,) * 3, material=mat, dt=1e-3)
+
+
+@pytest.mark.parametrize("light", [0, 1, 3])
+def test_critical_step_of_a_light_grain_held_by_three_heavy_ones_is_the_hand_count(light):
+    # a grain of radius R touched by three of radius 4R (64 times its mass) at 120 degrees, in
+    # free periodic space: the heavy grains are 8.66 R apart, beyond their list cutoff 8.5 R.
+    # The light grain is the stiffest held: K = 3 k, C = 3 * 2 zeta sqrt(m_eff k), and its
+    # critical step m / (sqrt(K m + C^2 / 4) + C / 2) (PFC3D's, Simulation._refresh_step) sets
+    # critical_dt.  Numbered 0 it owns its three pairs; numbered 3 they are all pairs of the
+    # heavy grains, reaching it only as incoming pairs; numbered 1 it has one of each
+    mat = dem.Material(stiffness=K, restitution=0.3, friction=0.0)
+    centre = np.array([2e-2, 2e-2, 2e-2])
+    angles = np.radians([90.0, 210.0, 330.0])
+    heavy = centre + (5 * R - 1e-3 * R) * np.column_stack([np.cos(angles), np.sin(angles), np.zeros(3)])
+    positions = np.insert(heavy, light, centre, axis=0)
+    radii = np.insert(np.full(3, 4 * R), light, R)
+    sim = dem.Simulation(radii, positions, box=(4e-2,) * 3, periodic=(True,) * 3, material=mat, gravity=(0, 0, 0))
+    assert len(sim.contacts().pairs) == 3
+    m, m_eff = MASS, MASS * 64 / 65
+    stiffness = 3 * K
+    dashpot = 3 * 2 * mat.damping_ratio * np.sqrt(m_eff * K)
+    critical = m / (np.sqrt(stiffness * m + dashpot**2 / 4) + dashpot / 2)
+    # the bound it must beat: a tenth of the shortest contact duration pi sqrt(m_eff / k), over the safety
+    assert critical < CONTACT_RESOLUTION * np.pi * np.sqrt(m_eff / K) / DEFAULT_SAFETY
+    assert_allclose(sim.critical_dt, critical, rtol=1e-12)
 
 
 def test_density_scaling_lengthens_the_step_by_its_factor_and_keeps_the_true_weight():

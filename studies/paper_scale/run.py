@@ -2,16 +2,17 @@
 
 Every case goes through :func:`fractalpore.study.sweep` into ``study_cache.h5`` beside this
 file (numbers and curves, no images).  The cases are taken in the order of :func:`chunks`, the
-one that gives usable results first: one seed of the coarse grid (D = 2.1, 2.3, ..., 2.9)
-with its beta beds, then the cheap end of the A sweep, then the other seeds, then the fine D
-values, A = 16 and the Figure 1b map.  Each chunk is split into blocks of ``--block`` cases;
-after each block the cache and ``log.jsonl`` are committed (``--commit``), so a run that is
-stopped loses at most the block in progress, and the next run starts where it stopped
-(cached cases are never recomputed).  No new block starts after ``--stop-at``.
+one that gives usable results first: one friction at a time, with the fractal beds of the
+coarse grid (D = 2.1, 2.3, ..., 2.9) and the beta beds Eq. 30 needs at it, for one seed, then
+the next seeds; then the fine D values, A = 16 and the Figure 1b map.  Each worker process
+appends the case it finished to the cache (under the cache's lock) and the driver logs it to
+``log.jsonl``; every ``--commit-every`` minutes both are committed (``--commit``), so a run
+that is stopped loses only the cases in progress, and the next run starts where it stopped
+(cached cases are never recomputed).  No new case starts after ``--stop-at``.
 
 Run from the repository root, with the library imported from a worktree of its own that no
-one edits meanwhile (the workers import the library afresh for every block, and a case's cache
-key holds the code of its case function, not of the whole library)::
+one edits meanwhile (a case's cache key holds the code of its case function, not of the
+whole library)::
 
     git worktree add --detach ../frozen HEAD
     PYTHONPATH=../frozen/src NUMBA_NUM_THREADS=1 nohup python studies/paper_scale/run.py \\
@@ -29,9 +30,9 @@ import argparse
 import datetime as dt
 import json
 import os
-import resource
 import subprocess
 import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import replace
 from pathlib import Path
 
@@ -47,24 +48,45 @@ COARSE_D = (2.1, 2.3, 2.5, 2.7, 2.9)
 FINE_D = (2.2, 2.4, 2.6, 2.8)
 
 
+#: The order of the frictions: the study's typical one first, the costly frictionless beds
+#: (3-4x the steps of a frictional bed) last.
+FRICTION_ORDER = (0.5, 0.1, 0.7, 0.3, 0.0)
+
+
 def chunks() -> list[tuple[str, object, list[dict]]]:
-    """(name, case function, cases) in the order they run."""
+    """(name, case function, cases) in the order they run.
+
+    One friction at a time, each with everything Eq. 30 needs at it: the fractal beds of the
+    coarse grid and the beta beds (phi1 and beta), so that a run stopped anywhere leaves
+    complete frictions; the A sweep's cheap end (A = 2, 4) beside its two frictions.
+    """
     out = []
     for seed in range(FULL.seeds):
-        coarse = fractal_cases(ONE_SEED, seed, D=COARSE_D)
-        out.append((f"fractal A=8 coarse D, seed {seed}", study.fractal_case, coarse))
-        out.append((f"beta beds, seed {seed}", study.bidisperse_case, beta_cases(ONE_SEED, seed)))
-        if seed == 0:
-            out.append(("A sweep, A = 2 and 4", study.fractal_case, size_ratio_cases(FULL, 0, A=(2.0, 4.0))))
+        for mu in FRICTION_ORDER:
+            coarse = fractal_cases(ONE_SEED, seed, D=COARSE_D, mu=[mu])
+            out.append((f"seed {seed}, mu = {mu:g}: fractal beds, coarse D", study.fractal_case, coarse))
+            out.append(
+                (f"seed {seed}, mu = {mu:g}: beta beds", study.bidisperse_case, beta_cases(ONE_SEED, seed, mu=[mu]))
+            )
+            if seed == 0 and mu in FULL.size_ratio_mu:
+                cheap = [c for c in size_ratio_cases(FULL, 0, A=(2.0, 4.0)) if c["mu"] == mu]
+                out.append((f"A sweep, A = 2 and 4, mu = {mu:g}", study.fractal_case, cheap))
     for seed in range(FULL.seeds):
-        out.append((f"fractal A=8 fine D, seed {seed}", study.fractal_case, fractal_cases(ONE_SEED, seed, D=FINE_D)))
+        out.append((f"seed {seed}: fractal beds, fine D", study.fractal_case, fractal_cases(ONE_SEED, seed, D=FINE_D)))
     out.append(("A sweep, A = 16", study.fractal_case, size_ratio_cases(FULL, 0, A=16.0)))
     out.append(("Figure 1b map", study.bidisperse_case, map_cases(FULL, 0)))
     return out
 
 
-def cached_keys() -> set[str]:
-    return set(study._read_cache(CACHE)) if CACHE.exists() else set()
+def run_case(function, case: dict) -> dict:
+    """One case in a worker process, appended to the cache there (under the cache's lock)."""
+    start = time.perf_counter()
+    table = study.sweep(function, [case], CACHE, progress=False)
+    return {
+        "wall_s": round(time.perf_counter() - start, 1),
+        "time_pack_s": round(float(table["time_pack"][0]), 1),
+        "porosity": float(table["porosity"][0]),
+    }
 
 
 def commit(message: str) -> None:
@@ -81,57 +103,60 @@ def commit(message: str) -> None:
             if done.returncode == 0 or "nothing to commit" in done.stdout + done.stderr:
                 return
         time.sleep(5)
-    print(f"could not commit: {add.stderr} {done.stderr if add.returncode == 0 else ''}", flush=True)
-
-
-def cpu_seconds() -> float:
-    """CPU time of this process and its finished children (the worker pool's)."""
-    own = resource.getrusage(resource.RUSAGE_SELF)
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+    print("could not commit the cache", flush=True)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--processes", type=int, default=2)
-    parser.add_argument("--block", type=int, default=6, help="cases between two commits (default 6)")
-    parser.add_argument("--stop-at", default=None, help="HH:MM (UTC, today): start no block after it")
-    parser.add_argument("--commit", action="store_true", help="git commit the cache and the log after each block")
+    parser.add_argument("--commit-every", type=float, default=10.0, help="minutes between commits (default 10)")
+    parser.add_argument("--stop-at", default=None, help="HH:MM (UTC, today): start no case after it")
+    parser.add_argument("--commit", action="store_true", help="git commit the cache and the log as cases finish")
     parser.add_argument("--list", action="store_true", help="list the chunks, their sizes and what is cached; exit")
     args = parser.parse_args()
     stop = None
     if args.stop_at:
         h, m = map(int, args.stop_at.split(":"))
         stop = dt.datetime.now(dt.timezone.utc).replace(hour=h, minute=m, second=0, microsecond=0)
+    have = set(study._read_cache(CACHE)) if CACHE.exists() else set()
+    todo = []
     for name, function, cases in chunks():
-        have = cached_keys()
-        todo = [c for c in cases if study.case_key(function, c) not in have]
-        print(f"{name}: {len(cases) - len(todo)}/{len(cases)} cached", flush=True)
-        if args.list or not todo:
-            continue
-        for start in range(0, len(todo), args.block):
+        missing = [c for c in cases if study.case_key(function, c) not in have]
+        print(f"{name}: {len(cases) - len(missing)}/{len(cases)} cached", flush=True)
+        todo += [(name, function, c) for c in missing]
+    if args.list or not todo:
+        return
+    last_commit, finished = time.monotonic(), 0
+    with ProcessPoolExecutor(max_workers=args.processes) as pool:
+        futures = {pool.submit(run_case, function, case): (name, function, case) for name, function, case in todo}
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, timeout=30, return_when=FIRST_COMPLETED)
+            for future in done:
+                name, function, case = futures[future]
+                if future.cancelled():
+                    continue
+                record = {
+                    "chunk": name,
+                    "function": function.__name__,
+                    "case": case,
+                    "finished_utc": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+                    "load_1min": round(os.getloadavg()[0], 2),
+                    "numba_threads": os.environ.get("NUMBA_NUM_THREADS", "all"),
+                    **future.result(),
+                }
+                with open(LOG, "a") as f:
+                    f.write(json.dumps(record) + "\n")
+                finished += 1
+                print(f"  {name}: {case} in {record['wall_s']} s", flush=True)
             if stop is not None and dt.datetime.now(dt.timezone.utc) >= stop:
-                print(f"stop time {args.stop_at} reached; the next run resumes here", flush=True)
-                return
-            block = todo[start : start + args.block]
-            wall, cpu = time.perf_counter(), cpu_seconds()
-            table = study.sweep(function, block, CACHE, processes=args.processes, progress=False)
-            record = {
-                "chunk": name,
-                "cases": block,
-                "finished_utc": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
-                "wall_s": round(time.perf_counter() - wall, 1),
-                "cpu_s": round(cpu_seconds() - cpu, 1),
-                "processes": args.processes,
-                "numba_threads": os.environ.get("NUMBA_NUM_THREADS", "all"),
-                "load_1min": round(os.getloadavg()[0], 2),
-                "time_pack_s": [round(float(t), 1) for t in table["time_pack"]],
-            }
-            with open(LOG, "a") as f:
-                f.write(json.dumps(record) + "\n")
-            print(f"  {len(block)} cases in {record['wall_s']} s wall, {record['cpu_s']} CPU-s", flush=True)
-            if args.commit:
-                commit(f"study at the paper's scale: {name}, {len(block)} more cases cached ({record['wall_s']:.0f} s)")
+                cancelled = sum(f.cancel() for f in pending)
+                if cancelled:
+                    print(f"stop time {args.stop_at}: {cancelled} cases not started; the next run resumes", flush=True)
+                stop = None
+            if args.commit and finished and (time.monotonic() - last_commit > 60 * args.commit_every or not pending):
+                commit(f"study at the paper's scale: {finished} more cases cached (up to {name})")
+                last_commit, finished = time.monotonic(), 0
 
 
 if __name__ == "__main__":

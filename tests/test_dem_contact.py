@@ -422,3 +422,31 @@ def test_head_on_collisions_at_the_default_step_return_the_set_restitution_on_av
         assert len(sim.contacts().pairs) == 0
         measured.append((sim.velocities[1, 0] - sim.velocities[0, 0]) / v0)
     assert_allclose(np.mean(measured), e, rtol=0.02)
+
+
+def test_a_grain_on_the_floor_is_stable_just_below_the_verlet_limit_and_unstable_just_above():
+    # A grain resting on the floor is one mass on one spring.  Velocity Verlet is stable
+    # exactly for omega dt < 2, dt < 2 sqrt(m / k): below it the discrete oscillation keeps its
+    # amplitude (x_n = x_0 cos(n theta), cos theta = 1 - (omega dt)^2 / 2), above it the
+    # amplitude grows by |lambda| > 1 a step.  Every bound of the code must lie below that
+    # limit: a grain's critical step (PFC3D's sqrt(m / k), half of it), and stable_dt, the
+    # refusal bound of a fixed step.  Undamped (e = 1), so the limit is exact and independent.
+    mat = dem.Material(stiffness=K, restitution=1.0, friction=0.0)
+    rest = MASS * 9.81 / K  # the overlap at rest
+    verlet = 2.0 * np.sqrt(MASS / K)
+
+    def grain(factor):
+        sim = dem.Simulation([R], [[5e-3, 5e-3, R - 1.5 * rest]], box=(1e-2,) * 3, material=mat, gravity=(0, 0, -9.81))
+        assert sim.critical_dt <= 0.5 * verlet * (1 + 1e-12) and sim.stable_dt < verlet
+        sim.dt = factor * verlet  # fixed, past every bound of the code
+        return sim
+
+    stable = grain(0.99)
+    overlaps = []
+    for _ in range(40):
+        stable.step(50)
+        overlaps.append(R - stable.positions[0, 2])
+    # bounded by the initial excursion, half the rest overlap, so it never leaves the floor
+    assert np.all(np.abs(np.array(overlaps) - rest) <= 0.5 * rest * (1 + 1e-6))
+    with pytest.raises(dem.InstabilityError):
+        grain(1.01).step(2000)

@@ -502,7 +502,13 @@ class Simulation:
 
     @property
     def critical_dt(self) -> float:
-        """Shortest critical step of any grain on its possible contacts now, with its inertial mass, s."""
+        """The step the rule allows before its safety factor (``dt = safety * critical_dt``), s.
+
+        The shortest critical step of any grain on its possible contacts now, with its inertial
+        mass, or the contact-resolution and one-contact bounds where they are shorter (see
+        :meth:`_refresh_step`): a lone grain on the floor is held to a tenth of its contact
+        duration, well inside its own critical step sqrt(m / k).
+        """
         return self._critical_dt
 
     def _refresh_step(self):

@@ -6,7 +6,7 @@ from numpy.testing import assert_allclose
 
 from fractalpore import dem
 from fractalpore.dem.integrate import DEFAULT_SAFETY
-from fractalpore.dem.simulation import CONTACT_RESOLUTION
+from fractalpore.dem.simulation import CONTACT_RESOLUTION, STIFFNESS_OVERLAP
 
 R = 1e-3  # m
 RHO = 2650.0
@@ -244,13 +244,20 @@ def test_bad_material_values_are_refused():
         dem.Material(friction=-0.1)
 
 
-def test_scene_stiffness_keeps_the_floor_load_overlap_at_half_a_percent_of_d_min():
-    # a column of 12 layers (deeper than MIN_BED_DEPTH): its floor pressure sizes the contacts
-    layer = [[2e-3, 2e-3], [6e-3, 2e-3], [2e-3, 6e-3], [6e-3, 6e-3]]
-    x = [[a, b, R + 2 * R * k] for k in range(12) for a, b in layer]
-    sim = dem.Simulation(np.full(48, R), x, box=(8e-3, 8e-3, 3e-2), material=dem.Material())
-    pressure = sim.mass.sum() * 9.81 / 64e-6
-    assert_allclose(pressure * (2 * R) ** 2 / sim.stiffness, 0.005 * 2 * R, rtol=1e-12)
+def test_scene_stiffness_compresses_the_floor_contact_of_a_settled_column_by_half_a_percent_of_d():
+    # A simple cubic stack of 12 layers of 4 x 4 touching grains (deeper than MIN_BED_DEPTH),
+    # periodic in x and y: each grain column stands on one floor contact that carries the whole
+    # column's weight, which is the floor pressure times d^2.  stiffness=None promises that this
+    # load compresses a contact by STIFFNESS_OVERLAP = 0.5 % of d_min: measured at rest.
+    xy = (np.arange(4) + 0.5) * 2 * R
+    x = [[a, b, R + 2 * R * k] for k in range(12) for a in xy for b in xy]
+    mat = dem.Material(restitution=0.5, friction=0.0, local_damping=0.7)
+    sim = dem.Simulation(np.full(len(x), R), x, box=(8 * R, 8 * R, 40 * R), periodic=(True, True, False), material=mat)
+    packing = dem.settle(sim, progress=False)
+    assert packing.meta["kinetic_number"] < 1e-4
+    bottom = np.asarray(x)[:, 2] < 2 * R
+    floor_overlap = R - sim.positions[bottom, 2]
+    assert_allclose(floor_overlap / (2 * R), STIFFNESS_OVERLAP, rtol=0.01)
     # with the pfc law one layer is too shallow: the coarse contact is sized for a bed
     # MIN_BED_DEPTH d_max deep (its stiffness is pi E* r_max / 2 = k_n for equal grains)
     shallow = dem.Simulation(

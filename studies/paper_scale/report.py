@@ -19,7 +19,11 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from fractalpore import study
+import numpy as np
+
+from fractalpore import study, theory
+from fractalpore.grains import FractalGradation
+from fractalpore.laws import LAWS
 from fractalpore.reproduce import (
     BEYOND_PAPER,
     FIGURES,
@@ -68,6 +72,104 @@ def refuse_to_compute(function, todo, client, processes):
     return iter(())
 
 
+def _fmt(x, digits=4) -> str:
+    return "-" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
+
+
+def summary(sc, keys) -> str:
+    """The tables of docs/reproduction.md's A = 8 section, in Markdown, from the cache and the figures' data."""
+    lines = []
+    t = study.sweep(study.fractal_case, fractal_cases(sc, 0), CACHE, progress=False)
+    beta = json.loads((OUT / "fig06_beta.json").read_text())
+    eq30 = json.loads((OUT / "fig08_porosity_law.json").read_text())
+    predicted = np.asarray(eq30["comparison"]["predicted"])
+    rcp = {D: 1.0 - theory.random_close_packing(FractalGradation(D, 1.0, sc.A)) for D in sc.D}
+    lines += [
+        f"Fractal beds, A = {sc.A:g}: interior porosity (mean +- sd over {sc.seeds} seed(s)); Eq. 30 with the "
+        "phi1 and beta of the beta beds; 1 - phi_RCP of the gradation (no fit)",
+        "",
+        "| D | grains | " + " | ".join(f"mu = {m:g}" for m in sc.mu) + " | 1 - phi_RCP |",
+        "|---|---|" + "---|" * len(sc.mu) + "---|",
+    ]
+    for D in sc.D:
+        cells = []
+        for mu in sc.mu:
+            rows = np.flatnonzero((t["D"] == D) & (t["mu"] == mu))
+            p = t["porosity"][rows]
+            sd = f" +- {p.std(ddof=1):.4f}" if p.size > 1 else ""
+            cells.append(f"{p.mean():.4f}{sd} (Eq. 30: {predicted[rows].mean():.4f})")
+        grains = t["grains"][t["D"] == D]
+        lines.append(
+            f"| {D:g} | {int(grains.min()):,}-{int(grains.max()):,} | " + " | ".join(cells) + f" | {rcp[D]:.4f} |"
+        )
+    lines += ["", "D effect: least-squares slope d phi / d D over the coarse grid, +- its standard error", ""]
+    lines += [
+        "| mu | slope | porosity 2.1 -> 2.9 | mean seed sd of a case | phi1 | beta (+- se) | whole bed 2.1 -> 2.9 |"
+    ]
+    lines += ["|---|---|---|---|---|---|---|"]
+    for mu in sc.mu:
+        rows = t["mu"] == mu
+        x, y = t["D"][rows], t["porosity"][rows]
+        A = np.vstack([x, np.ones_like(x)]).T
+        coef = np.linalg.lstsq(A, y, rcond=None)[0]
+        dof = max(len(x) - 2, 1)
+        se = np.sqrt((np.sum((y - A @ coef) ** 2) / dof) / np.sum((x - x.mean()) ** 2))
+        sd = [t["porosity"][rows & (t["D"] == D)].std(ddof=1) for D in sc.D] if sc.seeds > 1 else [np.nan]
+        ends = [y[x == D].mean() for D in (min(sc.D), max(sc.D))]
+        bed = [t["bed_porosity"][rows][x == D].mean() for D in (min(sc.D), max(sc.D))]
+        b = beta["beta"][str(mu)]
+        lines.append(
+            f"| {mu:g} | {coef[0]:+.4f} +- {se:.4f} | {ends[0]:.4f} -> {ends[1]:.4f} | "
+            f"{_fmt(float(np.mean(sd)))} | {beta['phi1'][str(mu)]:.4f} | "
+            f"{b['beta']:+.4f} +- {b['stderr']:.4f} | {bed[0]:.4f} -> {bed[1]:.4f} |"
+        )
+    c = eq30["comparison"]
+    lines += [
+        "",
+        f"Eq. 30 against the beds: R^2 {c['r2']:.3f} ({c['r2_valid']:.3f} outside mu < 0.3, D > 2.6); "
+        f"mean measured - predicted {c['bias_valid']:+.4f} outside, {_fmt(c['bias_failure'], 4)} inside.",
+        "",
+    ]
+    laws = []
+    for file, keys_ in (
+        ("fig11_12_box_dimension.json", ("eq34_refit",)),
+        ("fig13_14_15_lacunarity.json", ("eq37", "eq38")),
+        ("fig16_17_succolarity.json", ("eq42",)),
+        ("fig23_24_25_weibull.json", ("eq45", "eq46")),
+    ):
+        path = OUT / file
+        if path.exists():
+            d = json.loads(path.read_text())
+            laws += [d[k] for k in keys_ if isinstance(d.get(k), dict)]
+    lines += ["| law | paper R^2 | ours: intercept + slope x | R^2 | RMSE | n |", "|---|---|---|---|---|---|"]
+    for law in laws:
+        paper = LAWS[law["equation"]]
+        lines.append(
+            f"| {law['equation']} ({law['regressor']}) | {paper.r2_text()} | {law['intercept']:.4g} + "
+            f"{law['slope']:.4g} x | {law['r2']:.3f} | {law['rmse']:.3g} | {law['n']} |"
+        )
+    extra = {}
+    for file in ("fig10_box_counting.json", "fig11_12_box_dimension.json", "fig21_22_pore_size.json"):
+        if (OUT / file).exists():
+            extra[file] = json.loads((OUT / file).read_text())
+    if "fig11_12_box_dimension.json" in extra:
+        d = extra["fig11_12_box_dimension.json"]
+        lines += [
+            "",
+            f"D_bc {d['D_bc_range'][0]:.3f}-{d['D_bc_range'][1]:.3f}, box-counting R^2 >= {d['D_bc_r2_min']:.4f}; "
+            f"Eq. 33 R^2 {d['eq33_r2']:.2f}; Eq. 34 with the paper's coefficients R^2 {d['eq34_paper_r2']:.2f}",
+        ]
+    if "fig21_22_pore_size.json" in extra:
+        w = extra["fig21_22_pore_size.json"]["weibull_r2"]
+        lines += [
+            f"Weibull R^2 per curve: min {w['min']:.4f}, median {w['median']:.4f}, "
+            f"{w['share_above_0.999']:.0%} above 0.999 of {w['n']}"
+        ]
+    cols = ("overlap", "max_overlap"), ("steps", "steps"), ("coordination", "coordination"), ("pack s", "time_pack")
+    lines += ["", "Per bed: " + "; ".join(f"{name} {t[c].min():.4g}-{t[c].max():.4g}" for name, c in cols)]
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--images", action="store_true", help="also Figures 9 and 20 (three packings rerun)")
@@ -93,6 +195,8 @@ def main() -> None:
                 print(path)
         except NotCached as exc:
             print(f"{name}: skipped, {exc}")
+    (OUT / "summary.md").write_text(summary(sc, keys))
+    print(OUT / "summary.md")
 
 
 if __name__ == "__main__":

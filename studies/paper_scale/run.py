@@ -8,7 +8,8 @@ the next seeds; then the fine D values, A = 16 and the Figure 1b map.  Each work
 appends the case it finished to the cache (under the cache's lock) and the driver logs it to
 ``log.jsonl``; every ``--commit-every`` minutes both are committed (``--commit``), so a run
 that is stopped loses only the cases in progress, and the next run starts where it stopped
-(cached cases are never recomputed).  No new case starts after ``--stop-at``.
+(cached cases are never recomputed).  After ``--stop-at`` no case starts beyond the one
+already queued for each worker.
 
 Run from the repository root, with the library imported from a worktree of its own that no
 one edits meanwhile (a case's cache key holds the code of its case function, not of the
@@ -143,12 +144,15 @@ def main() -> None:
                     "finished_utc": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
                     "load_1min": round(os.getloadavg()[0], 2),
                     "numba_threads": os.environ.get("NUMBA_NUM_THREADS", "all"),
-                    **future.result(),
                 }
+                try:
+                    record.update(future.result())
+                except Exception as exc:  # a case that fails is logged and left for a rerun, not fatal
+                    record["error"] = f"{type(exc).__name__}: {exc}"
                 with open(LOG, "a") as f:
                     f.write(json.dumps(record) + "\n")
                 finished += 1
-                print(f"  {name}: {case} in {record['wall_s']} s", flush=True)
+                print(f"  {name}: {case}: {record.get('error') or str(record['wall_s']) + ' s'}", flush=True)
             if stop is not None and dt.datetime.now(dt.timezone.utc) >= stop:
                 cancelled = sum(f.cancel() for f in pending)
                 if cancelled:

@@ -11,6 +11,7 @@ import io
 import re
 import textwrap
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -24,8 +25,18 @@ NOT_COMPARED = "<!-- output depends on the DEM"
 NEEDS_A_CLUSTER = 'Client("tcp://10.0.0.1:8786")'
 
 
-def doc_blocks(path):
-    """The Python blocks of a Markdown file: (code, printed output to compare or None, compared, line)."""
+class Block(NamedTuple):
+    """One Python block of a Markdown file and the text block printed right after it."""
+
+    code: str
+    output: str | None  # the printed output shown, or None
+    compared: bool  # False after the NOT_COMPARED comment
+    line: int
+    output_span: tuple[int, int] | None  # where the shown output's body is in the file
+
+
+def doc_blocks(path) -> list[Block]:
+    """The Python blocks of a Markdown file, in order."""
     text = path.read_text()
     fences = list(FENCE.finditer(text))
     blocks = []
@@ -34,23 +45,28 @@ def doc_blocks(path):
             continue
         code = textwrap.dedent(m["body"])
         nxt = fences[k + 1] if k + 1 < len(fences) else None
-        output = None
+        output, span = None, None
         if nxt is not None and nxt["lang"] == "text" and not text[m.end() : nxt.start()].strip():
-            output = textwrap.dedent(nxt["body"])
+            output, span = textwrap.dedent(nxt["body"]), nxt.span("body")
         compared = not text[: m.start()].rstrip().rsplit("\n", 1)[-1].startswith(NOT_COMPARED)
-        blocks.append((code, output, compared, text.count("\n", 0, m.start()) + 1))
+        blocks.append(Block(code, output, compared, text.count("\n", 0, m.start()) + 1, span))
     return blocks
 
 
-def run_blocks(blocks, name, namespace=None):
-    """Run the blocks in one namespace (a new one by default), as cells of one session."""
+def run_blocks(blocks, name, namespace=None, printed_by=None):
+    """Run the blocks in one namespace (a new one by default), as cells of one session; each block's
+    printed output goes into the list ``printed_by`` when one is given."""
     namespace = {"__name__": f"doc:{name}"} if namespace is None else namespace
-    for code, output, compared, line in blocks:
+    for block in blocks:
         printed = io.StringIO()
         with contextlib.redirect_stdout(printed):
-            exec(compile(code, f"{name}:{line}", "exec"), namespace)
-        if output is not None and compared:
-            assert printed.getvalue() == output, f"{name}:{line} printed\n{printed.getvalue()}instead of\n{output}"
+            exec(compile(block.code, f"{name}:{block.line}", "exec"), namespace)
+        if printed_by is not None:
+            printed_by.append(printed.getvalue())
+        if block.output is not None and block.compared:
+            assert printed.getvalue() == block.output, (
+                f"{name}:{block.line} printed\n{printed.getvalue()}instead of\n{block.output}"
+            )
     return namespace
 
 
@@ -69,15 +85,17 @@ def write_scan_inputs(folder):
 
 
 GUIDE = doc_blocks(ROOT / "docs" / "user_guide.md")
-FIRST_DEM = next(k for k, (code, *_) in enumerate(GUIDE) if "fp.pack(" in code)
+FIRST_DEM = next(k for k, b in enumerate(GUIDE) if "fp.pack(" in b.code)
+WALKTHROUGH = 11  # the guide's numbered walkthrough: its first eleven Python blocks
 
 
 def test_the_guide_has_its_walkthrough_and_the_runner_sees_its_outputs():
     # a guard on the parser: the walkthrough's eleven blocks (cell 7 in two), those before the DEM
     # and the UNSODA fit compared, the DEM's not, the figures without output
     assert FIRST_DEM == 2
-    assert [compared for _, _, compared, _ in GUIDE[:11]] == [True, True] + [False] * 5 + [True, False, True, False]
-    assert [output is not None for _, output, _, _ in GUIDE[:11]] == [True] * 9 + [False, True]
+    walk = GUIDE[:WALKTHROUGH]
+    assert [b.compared for b in walk] == [True, True] + [False] * 5 + [True, False, True, False]
+    assert [b.output is not None for b in walk] == [True] * 9 + [False, True]
 
 
 def test_the_guides_cells_before_the_dem_print_what_it_shows(tmp_path, monkeypatch):
@@ -88,10 +106,10 @@ def test_the_guides_cells_before_the_dem_print_what_it_shows(tmp_path, monkeypat
 @pytest.mark.slow
 def test_the_user_guide_runs_from_start_to_end(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    blocks = [b for b in GUIDE if NEEDS_A_CLUSTER not in b[0]]
+    blocks = [b for b in GUIDE if NEEDS_A_CLUSTER not in b.code]
     assert len(GUIDE) - len(blocks) == 1  # only the Dask cluster block cannot run here
-    scans = next(k for k, (code, *_) in enumerate(blocks) if "read_volume(" in code)
-    summary = next(k for k, (code, *_) in enumerate(blocks) if "summary.json" in code)
+    scans = next(k for k, b in enumerate(blocks) if "read_volume(" in b.code)
+    summary = next(k for k, b in enumerate(blocks) if "summary.json" in b.code)
     ns = run_blocks(blocks[:scans], "user_guide.md")
     write_scan_inputs(tmp_path)
     run_blocks(blocks[scans:summary], "user_guide.md", ns)
@@ -111,3 +129,30 @@ def test_the_readmes_short_tour_runs(tmp_path, monkeypatch):
     ns = run_blocks(blocks, "README.md")
     assert ns["fit"].r2 > 0 and len(ns["table"]) == 4
     assert (tmp_path / "pores.tif").exists() and (tmp_path / "study.h5").exists()
+
+
+def refresh_dem_outputs(path=ROOT / "docs" / "user_guide.md") -> None:
+    """Rewrite the shown output of the walkthrough's DEM-dependent blocks from a run (in a
+    temporary folder), after the DEM's defaults changed.  ``python tests/test_docs.py``."""
+    import os
+    import tempfile
+
+    blocks = doc_blocks(path)[:WALKTHROUGH]
+    printed: list[str] = []
+    here = Path.cwd()
+    with tempfile.TemporaryDirectory() as folder:
+        os.chdir(folder)
+        try:
+            run_blocks(blocks, path.name, printed_by=printed)
+        finally:
+            os.chdir(here)
+    text = path.read_text()
+    for block, out in sorted(zip(blocks, printed), key=lambda bo: -bo[0].line):
+        if block.output_span is not None and not block.compared:
+            start, end = block.output_span
+            text = text[:start] + out + text[end:]
+    path.write_text(text)
+
+
+if __name__ == "__main__":
+    refresh_dem_outputs()

@@ -12,6 +12,11 @@ its own file, so a cached caller in another file would keep the old code of a mu
     git worktree add --detach /tmp/mutants HEAD
     python -m benchmarks.mutation --root /tmp/mutants --seed 0 --per 4
 
+``--replay results/mutation.json`` applies the mutants of an earlier run instead of drawing new
+ones (each found by the text of its line, wherever the line has moved), so that the tests of
+two commits are scored on the same mutants; ``--out`` names the results (default
+``mutation``).
+
 Writes results/mutation.json and results/mutation.md (the share killed, module by module, and
 every survivor).
 """
@@ -138,21 +143,48 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(md) + "\n"
 
 
+def replayed(text: str, path: str, earlier: list[dict]) -> tuple[list[tuple[int, str]], list[dict]]:
+    """(line index, mutated line) of each earlier mutant of ``path``, found by its line's text (the
+    occurrence nearest the line it had), and the earlier mutants whose line is gone."""
+    raw = text.splitlines()
+    lines = [line.strip() for line in raw]
+    out, gone = [], []
+    for row in earlier:
+        if row["file"] != path:
+            continue
+        found = [i for i, line in enumerate(lines) if line == row["was"]]
+        if not found:
+            gone.append(row)
+            continue
+        i = min(found, key=lambda k: abs(k - (row["line"] - 1)))
+        out.append((i, raw[i][: len(raw[i]) - len(raw[i].lstrip())] + row["now"]))
+    return out, gone
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--root", type=Path, required=True, help="a scratch checkout (git worktree) to mutate")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--per", type=int, default=4, help="mutants per module")
+    ap.add_argument("--replay", type=Path, default=None, help="the JSON of an earlier run: apply its mutants")
+    ap.add_argument("--out", default="mutation", help="stem of the results files (default mutation)")
     args = ap.parse_args(argv)
     rng = random.Random(args.seed)
+    earlier = json.loads(args.replay.read_text())["rows"] if args.replay else None
     rows = []
     for path, tests in TARGETS.items():
         text = (args.root / path).read_text()
         lines = text.splitlines()
-        for i, a, b, new in mutants(text, args.per, rng):
+        if earlier is None:
+            chosen = [(i, lines[i][:a] + new + lines[i][b:]) for i, a, b, new in mutants(text, args.per, rng)]
+        else:
+            chosen, gone = replayed(text, path, earlier)
+            for row in gone:
+                print(f"{path}:{row['line']}: the mutated line is gone from the code: {row['was']!r}", flush=True)
+        for i, line in chosen:
             mutated = list(lines)
             old = mutated[i]
-            mutated[i] = old[:a] + new + old[b:]
+            mutated[i] = line
             (args.root / path).write_text("\n".join(mutated) + "\n")
             t0 = time.perf_counter()
             try:
@@ -172,8 +204,9 @@ def main(argv=None):
             )
             print(json.dumps(rows[-1]), flush=True)
     folder = results_dir()
-    (folder / "mutation.json").write_text(json.dumps({"seed": args.seed, "per": args.per, "rows": rows}, indent=1))
-    (folder / "mutation.md").write_text(markdown(rows))
+    record = {"seed": args.seed, "per": args.per, "replay": str(args.replay) if args.replay else None, "rows": rows}
+    (folder / f"{args.out}.json").write_text(json.dumps(record, indent=1))
+    (folder / f"{args.out}.md").write_text(markdown(rows))
 
 
 if __name__ == "__main__":

@@ -23,6 +23,12 @@ def test_one_sphere_inside_the_box():
     assert_allclose(p.porosity(), 1 - BALL * 0.2**3, rtol=1e-14)
 
 
+def test_porosity_of_a_region_away_from_the_origin_is_taken_over_that_region_s_own_volume():
+    # the unit cube [1, 2]^3 of a 3 x 3 x 3 box holds one whole sphere: 1 - (4/3) pi r^3 / 1
+    p = closed([[1.5, 1.5, 1.5]], [0.2], box=(3, 3, 3))
+    assert_allclose(p.porosity(((1, 2), (1, 2), (1, 2))), 1 - BALL * 0.2**3, rtol=1e-14)
+
+
 def test_sphere_cut_in_half_and_in_eighths_by_the_region():
     p = closed([[0.5, 0.5, 0.5]], [0.2])
     assert_allclose(p.solid_volume(((0.5, 1), (0, 1), (0, 1))), BALL * 0.2**3 / 2, rtol=1e-12)

@@ -85,6 +85,17 @@ def test_fit_range_limits_the_fit_to_the_given_sizes():
     assert full.fit_range == (1, 27)
 
 
+def test_a_fit_range_ending_on_two_listed_sizes_fits_the_line_through_those_two():
+    # both ends are inclusive: (3, 9) holds exactly the sizes 3 and 9, whose counts 400 and 20
+    # give the sponge's ln 20 / ln 3; (3.5, 9) holds one size only and is refused
+    sponge = fractals.menger_sponge(3)
+    bc = metrics.box_counting(sponge, sizes=[1, 3, 9, 27], fit_range=(3, 9))
+    assert bc.fit_range == (3, 9)
+    assert_allclose(bc.dimension, np.log(20) / np.log(3), rtol=1e-12)
+    with pytest.raises(ValueError, match="at least two of the sizes"):
+        metrics.box_counting(sponge, sizes=[1, 3, 9, 27], fit_range=(3.5, 9))
+
+
 def test_auto_fit_range_drops_the_bent_end():
     sizes = np.array([1, 2, 4, 8, 16, 32])
     counts = 1e6 / sizes**2.8

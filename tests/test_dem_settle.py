@@ -70,6 +70,29 @@ def test_pack_is_reproducible_for_a_seed_and_records_the_protocol():
     assert a.periodic == (True, True, False)
 
 
+def test_deposit_default_width_holds_the_grains_at_solid_fraction_0_6_and_at_least_5_r_max():
+    # fp.deposit's documented default: the edge of a cube whose volume, filled to a solid
+    # fraction of 0.6, is the grains' volume; 40 equal grains need 6.5 r > 5 r, 4 grains get 5 r
+    r = 0.5e-3
+    many = fp.deposit(np.full(40, r), seed=0, progress=False)
+    assert_allclose(many.box[:2], many.box[0])
+    assert_allclose(0.6 * many.box[0] ** 3, 40 * 4 / 3 * np.pi * r**3, rtol=1e-12)
+    assert many.box[0] > 5 * r
+    few = fp.deposit(np.full(4, r), seed=0, progress=False)
+    assert_allclose(few.box[:2], 5 * r, rtol=1e-12)
+
+
+def test_pack_defaults_are_the_documented_ones_and_the_bed_records_its_friction_0_5():
+    # DESIGN.md: fp.pack(g, n=20000, friction=0.5, seed=0); a bed packed with the defaults
+    # was settled at mu = 0.5 and seed 0 (n is checked on the signature: 20,000 grains is slow)
+    import inspect
+
+    p = fp.pack(fp.FractalGradation(2.5, 1e-3, 2e-3), n=40, progress=False)
+    assert p.meta["material"]["friction"] == 0.5 and p.meta["seed"] == 0
+    defaults = {k: v.default for k, v in inspect.signature(fp.pack).parameters.items()}
+    assert (defaults["n"], defaults["friction"], defaults["seed"]) == (20000, 0.5, 0)
+
+
 def test_pack_rejects_unknown_protocol():
     g = fp.FractalGradation(2.5, 1e-3, 2e-3)
     with pytest.raises(ValueError, match="protocol"):

@@ -6,6 +6,7 @@ from numpy.testing import assert_allclose
 
 from fractalpore import dem
 from fractalpore.dem.integrate import DEFAULT_SAFETY
+from fractalpore.dem.material import discrete_restitution
 from fractalpore.dem.simulation import CONTACT_RESOLUTION, STIFFNESS_OVERLAP
 
 R = 1e-3  # m
@@ -62,6 +63,17 @@ def test_critical_damping_returns_exp_minus_2_and_is_found_exactly_from_it():
     # first brackets [0, 1]: its end is the root, returned exactly, not approached to 1e-12
     assert_allclose(dem.restitution_of(1.0), np.exp(-2.0), rtol=1e-15)
     assert dem.damping_ratio_for(np.exp(-2.0)) == 1.0
+
+
+@pytest.mark.parametrize("zeta", [1.0, 100.0])
+def test_discrete_collision_converges_to_the_closed_form_restitution_at_first_order_in_the_step(zeta):
+    # Schwager & Poeschel's e(zeta) is the dt -> 0 limit of the scheme: the error of the mean
+    # discrete restitution falls tenfold when dt / t_c does, also for a strongly overdamped
+    # contact (zeta = 100, e = 2.5e-5), whose grains part at a speed of 2.5e-5 of their approach
+    exact = dem.restitution_of(zeta)
+    coarse, fine = (discrete_restitution(zeta, h) / exact - 1.0 for h in (1e-3, 1e-4))
+    assert abs(fine) < 0.05
+    assert_allclose(coarse / fine, 10.0, rtol=0.01)
 
 
 def test_elastic_collision_restitution_is_one():
@@ -200,6 +212,46 @@ def test_critical_step_of_a_light_grain_held_by_three_heavy_ones_is_the_hand_cou
     # the bound it must beat: a tenth of the shortest contact duration pi sqrt(m_eff / k), over the safety
     assert critical < CONTACT_RESOLUTION * np.pi * np.sqrt(m_eff / K) / DEFAULT_SAFETY
     assert_allclose(sim.critical_dt, critical, rtol=1e-12)
+
+
+def test_pfc_floor_contact_of_a_lone_grain_lasts_pi_sqrt_m_over_pi_e_r_and_caps_the_step_at_a_tenth_of_it():
+    # PFC3D's deformability law on a wall: k = A E* / L with A = pi r^2, L = r, so k = pi E* r.
+    # A lone grain on the floor has that one contact; its duration pi sqrt(m / k) caps the step
+    # at CONTACT_RESOLUTION of it, which is below the grain's own critical step
+    # m / (sqrt(k m + c^2 / 4) + c / 2) (c = 2 zeta sqrt(m k)) times the safety
+    E = 1e8  # Pa
+    mat = dem.Material(stiffness_scaling="pfc", modulus=E, restitution=0.5, friction=0.0)
+    sim = dem.Simulation([R], [[5e-3, 5e-3, R]], box=(1e-2,) * 3, material=mat)
+    k = np.pi * E * R
+    duration = np.pi * np.sqrt(MASS / k)
+    dashpot = 2 * mat.damping_ratio * np.sqrt(MASS * k)
+    critical = MASS / (np.sqrt(k * MASS + dashpot**2 / 4) + dashpot / 2)
+    assert CONTACT_RESOLUTION * duration < DEFAULT_SAFETY * critical  # the cap is what binds
+    assert_allclose(sim.dt, CONTACT_RESOLUTION * duration, rtol=1e-12)
+
+
+def test_default_tangential_ratio_makes_the_tangential_oscillation_as_fast_as_the_normal_one():
+    # Silbert et al. (2001): k_t / k_n = 2/7 (the Material default) gives a sphere stuck on a
+    # flat by its tangential spring the normal contact's frequency.  The contact point moves as
+    # u' = v_x - r w_y with u'' = -k_t u (1 / m + r^2 / I) = -3.5 k_t u / m, so u' changes sign
+    # every half period pi sqrt(m / (3.5 k_t)), the normal contact's duration pi sqrt(m / k_n).
+    # Undamped (e = 1); a kick of 0.1 mm/s stretches the spring to a force below mu m g.
+    mat = dem.Material(stiffness=K, restitution=1.0, friction=0.5)
+    rest = MASS * 9.81 / K
+    sim = dem.Simulation([R], [[5e-3, 5e-3, R - rest]], box=(1e-2,) * 3, material=mat, velocities=[[1e-4, 0.0, 0.0]])
+    duration = np.pi * np.sqrt(MASS / K)
+    sim.dt = 0.01 * duration
+    t, u = [], []
+    for _ in range(300):
+        sim.step(1)
+        t.append(sim.time)
+        u.append(sim.velocities[0, 0] - R * sim.angular_velocities[0, 1])
+    t, u = np.array(t), np.array(u)
+    s = np.nonzero(np.diff(np.sign(u)))[0]
+    crossings = t[s] - u[s] * (t[s + 1] - t[s]) / (u[s + 1] - u[s])
+    assert len(crossings) >= 2
+    assert_allclose(np.diff(crossings), duration, rtol=1e-3)
+    assert_allclose(np.abs(u).max(), 1e-4, rtol=1e-3)  # stuck: it did not slide and lose speed
 
 
 def test_density_scaling_lengthens_the_step_by_its_factor_and_keeps_the_true_weight():

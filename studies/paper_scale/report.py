@@ -55,8 +55,14 @@ def complete_scale(keys):
     if seeds == 0:
         return None
     part = replace(FULL, seeds=seeds)
-    D = tuple(d for d in FULL.D if cached(study.fractal_case, fractal_cases(part, 0, D=[d]), keys))
-    mu = tuple(m for m in FULL.mu if cached(study.bidisperse_case, beta_cases(part, 0, mu=[m]), keys))
+    # the frictions with their beta beds and at least two D values, then the D values every one of them has
+    mu = tuple(
+        m
+        for m in FULL.mu
+        if cached(study.bidisperse_case, beta_cases(part, 0, mu=[m]), keys)
+        and sum(cached(study.fractal_case, fractal_cases(part, 0, D=[d], mu=[m]), keys) for d in FULL.D) >= 2
+    )
+    D = tuple(d for d in FULL.D if cached(study.fractal_case, fractal_cases(part, 0, D=[d], mu=list(mu)), keys))
     ratios = tuple(r for r in FULL.size_ratios if cached(study.fractal_case, size_ratio_cases(FULL, 0, A=r[0]), keys))
     return replace(part, D=D, mu=mu, size_ratios=ratios)
 
@@ -99,9 +105,8 @@ def summary(sc, keys) -> str:
             sd = f" +- {p.std(ddof=1):.4f}" if p.size > 1 else ""
             cells.append(f"{p.mean():.4f}{sd} (Eq. 30: {predicted[rows].mean():.4f})")
         grains = t["grains"][t["D"] == D]
-        lines.append(
-            f"| {D:g} | {int(grains.min()):,}-{int(grains.max()):,} | " + " | ".join(cells) + f" | {rcp[D]:.4f} |"
-        )
+        span = f"{int(grains.min()):,}" + (f"-{int(grains.max()):,}" if grains.max() > grains.min() else "")
+        lines.append(f"| {D:g} | {span} | " + " | ".join(cells) + f" | {rcp[D]:.4f} |")
     lines += ["", "D effect: least-squares slope d phi / d D over the coarse grid, +- its standard error", ""]
     lines += [
         "| mu | slope | porosity 2.1 -> 2.9 | mean seed sd of a case | phi1 | beta (+- se) | whole bed 2.1 -> 2.9 |"
@@ -145,8 +150,8 @@ def summary(sc, keys) -> str:
     for law in laws:
         paper = LAWS[law["equation"]]
         lines.append(
-            f"| {law['equation']} ({law['regressor']}) | {paper.r2_text()} | {law['intercept']:.4g} + "
-            f"{law['slope']:.4g} x | {law['r2']:.3f} | {law['rmse']:.3g} | {law['n']} |"
+            f"| {law['equation']} ({law['regressor']}) | {paper.r2_text().replace('-', 'not given')} | "
+            f"{law['intercept']:.4g} + {law['slope']:.4g} x | {law['r2']:.3f} | {law['rmse']:.3g} | {law['n']} |"
         )
     extra = {}
     for file in ("fig10_box_counting.json", "fig11_12_box_dimension.json", "fig21_22_pore_size.json"):
@@ -164,6 +169,20 @@ def summary(sc, keys) -> str:
         lines += [
             f"Weibull R^2 per curve: min {w['min']:.4f}, median {w['median']:.4f}, "
             f"{w['share_above_0.999']:.0%} above 0.999 of {w['n']}"
+        ]
+    spread = {}
+    for case in study._read_cache(CACHE).values():
+        p = case["params"]
+        if "D" in p and p.get("A") == sc.A and p.get("size") == sc.size:
+            spread.setdefault((p["D"], p["mu"]), []).append(case["result"]["porosity"])
+    pairs = {k: np.std(v, ddof=1) for k, v in spread.items() if len(v) > 1}
+    if pairs:
+        sd = np.array(list(pairs.values()))
+        lines += [
+            "",
+            f"Seed spread of the interior porosity where more than one seed is cached ({len(pairs)} cases): "
+            f"sd {sd.mean():.4f} on average, {sd.max():.4f} at most "
+            f"({', '.join(f'D {d:g} mu {m:g}: {s:.4f}' for (d, m), s in sorted(pairs.items()))})",
         ]
     cols = ("overlap", "max_overlap"), ("steps", "steps"), ("coordination", "coordination"), ("pack s", "time_pack")
     lines += ["", "Per bed: " + "; ".join(f"{name} {t[c].min():.4g}-{t[c].max():.4g}" for name, c in cols)]

@@ -8,10 +8,13 @@ image work goes through :func:`fractalpore.study.sweep` with one cache file in `
 them and making every figure computes each case once; a killed run resumes where it stopped.
 
 Scales (:data:`SCALES`): ``"quick"`` (tiny beds and 64^3 images, a minute or two a figure on
-two cores: the examples' default and the tests'), ``"medium"`` (the scale of
-docs/reproduction.md: beds of about 1,000 grains, 128^3 images, three seeds) and ``"full"``
-(the paper's: A = 8, 512^3 images, D 2.1..2.9 in steps of 0.1 and the study's frictions 0,
-0.1, 0.3, 0.5, 0.7; hours of DEM).
+two cores: the examples' default and the tests'), ``"medium"`` (A = 4, beds of about 1,000
+grains, 128^3 images, three seeds: docs/reproduction.md's comparison, measured with the DEM
+defaults before issue 14) and ``"full"`` (the paper's: A = 8, beds 4 d_max wide of 6,100-11,900
+grains, 512^3 images, D 2.1..2.9 in steps of 0.1 and the study's frictions 0, 0.1, 0.3, 0.5,
+0.7, three seeds, 10,000-grain beta beds: about 16 CPU-hours, run in parts by
+studies/paper_scale/run.py; docs/reproduction.md reports the part run, one seed of D = 2.1,
+2.3, ..., 2.9).
 
 matplotlib is imported inside the plotting code only (:mod:`fractalpore.plots`), so importing
 this module is cheap.  The fits behind the figures are public: :func:`fractalpore.theory.beta_from_slope`
@@ -842,7 +845,8 @@ def size_ratio_law(sc: Scale, out: Path, seed: int, progress: bool, cache) -> li
     b.set_xlabel("grain-size fractal dimension $D$")
     b.set_ylabel("porosity $\\phi$ (interior)")
     b.set_title("dotted: random close packing (Farr & Groot 2009), no fit", fontsize="small")
-    b.legend(fontsize="x-small", ncol=2)
+    b.set_ylim(top=b.get_ylim()[1] + 0.25 * (b.get_ylim()[1] - b.get_ylim()[0]))  # room for the legend
+    b.legend(fontsize="x-small", ncol=3, loc="upper center")
     fig.suptitle(f"The A sweep, one seed ({sc.name} scale; the study used one A)", fontsize="small")
     data = {
         "scale": sc.to_dict(),

@@ -173,6 +173,7 @@ def main(argv=None):
     earlier = json.loads(args.replay.read_text())["rows"] if args.replay else None
     rows = []
     for path, tests in TARGETS.items():
+        tests = [t for t in tests if (args.root / t).exists()]  # an older checkout may lack some
         text = (args.root / path).read_text()
         lines = text.splitlines()
         if earlier is None:

@@ -135,9 +135,11 @@ def test_figures_23_25_looser_beds_have_larger_pores(out):
 
 def test_the_size_ratio_sweep_widens_the_grading_into_a_denser_bed_above_random_close_packing(out):
     d = made(out, "size_ratio_law")
-    # the wider grading is denser at every D and friction: ln(phi / phi1) < 0, falling with ln A
+    # the widest grading is denser than equal grains at every D and friction, by far more than
+    # a bed's spread (A = 4: ln(phi / phi1) -0.08 to -0.13, docs/reproduction.md); at A = 2 the
+    # effect is within the spread of a small bed (-0.035 to +0.004 at 500 grains) and of either sign
     for s in d["slopes"]:
-        assert s["measured"] < 0 and np.all(np.asarray(s["ln_ratio"]) < 0)
+        assert s["measured"] < 0 and s["ln_ratio"][-1] < -0.03
     # no bed is denser than the random close packing of its gradation, to the bound's +-0.005
     rcp = {(r["A"], r["D"]): r["porosity"] for r in d["rcp_porosity"]}
     t = study.sweep(

@@ -20,6 +20,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from scipy.stats import linregress
 
 from fractalpore import study, theory
 from fractalpore.grains import FractalGradation
@@ -82,7 +83,7 @@ def _fmt(x, digits=4) -> str:
     return "-" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
 
 
-def summary(sc, keys) -> str:
+def summary(sc, stored: dict) -> str:
     """The tables of docs/reproduction.md's A = 8 section, in Markdown, from the cache and the figures' data."""
     lines = []
     t = study.sweep(study.fractal_case, fractal_cases(sc, 0), CACHE, progress=False)
@@ -115,16 +116,13 @@ def summary(sc, keys) -> str:
     for mu in sc.mu:
         rows = t["mu"] == mu
         x, y = t["D"][rows], t["porosity"][rows]
-        A = np.vstack([x, np.ones_like(x)]).T
-        coef = np.linalg.lstsq(A, y, rcond=None)[0]
-        dof = max(len(x) - 2, 1)
-        se = np.sqrt((np.sum((y - A @ coef) ** 2) / dof) / np.sum((x - x.mean()) ** 2))
+        line = linregress(x, y)
         sd = [t["porosity"][rows & (t["D"] == D)].std(ddof=1) for D in sc.D] if sc.seeds > 1 else [np.nan]
         ends = [y[x == D].mean() for D in (min(sc.D), max(sc.D))]
         bed = [t["bed_porosity"][rows][x == D].mean() for D in (min(sc.D), max(sc.D))]
         b = beta["beta"][str(mu)]
         lines.append(
-            f"| {mu:g} | {coef[0]:+.4f} +- {se:.4f} | {ends[0]:.4f} -> {ends[1]:.4f} | "
+            f"| {mu:g} | {line.slope:+.4f} +- {line.stderr:.4f} | {ends[0]:.4f} -> {ends[1]:.4f} | "
             f"{_fmt(float(np.mean(sd)))} | {beta['phi1'][str(mu)]:.4f} | "
             f"{b['beta']:+.4f} +- {b['stderr']:.4f} | {bed[0]:.4f} -> {bed[1]:.4f} |"
         )
@@ -171,7 +169,7 @@ def summary(sc, keys) -> str:
             f"{w['share_above_0.999']:.0%} above 0.999 of {w['n']}"
         ]
     spread = {}
-    for case in study._read_cache(CACHE).values():
+    for case in stored.values():
         p = case["params"]
         if "D" in p and p.get("A") == sc.A and p.get("size") == sc.size:
             spread.setdefault((p["D"], p["mu"]), []).append(case["result"]["porosity"])
@@ -193,7 +191,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--images", action="store_true", help="also Figures 9 and 20 (three packings rerun)")
     args = parser.parse_args()
-    keys = set(study._read_cache(CACHE))
+    stored = study._read_cache(CACHE)  # read once: what is cached, and the seed spread
+    keys = set(stored)
     sc = complete_scale(keys)
     if sc is None or not sc.D or not sc.mu:
         sys.exit("not one complete seed of the fractal grid and its beta beds is cached yet")
@@ -214,7 +213,7 @@ def main() -> None:
                 print(path)
         except NotCached as exc:
             print(f"{name}: skipped, {exc}")
-    (OUT / "summary.md").write_text(summary(sc, keys))
+    (OUT / "summary.md").write_text(summary(sc, stored))
     print(OUT / "summary.md")
 
 

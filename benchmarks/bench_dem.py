@@ -1,5 +1,7 @@
-"""DEM benchmark: speed and porosity against LIGGGHTS on the same scenes, the protocol study
-against Eq. 31, cost against N and size ratio, and porosity against time step and tolerance.
+"""DEM benchmark: speed and porosity against LIGGGHTS on the same scenes, and the cost of a step
+against N and size ratio.  (The monodisperse protocol against Eq. 31 and the porosity against
+time step, tolerance and stiffness are measured with fp.pack's defaults by bench_dem_defaults;
+threads by bench_threads.)
 
 Run from the repository root (heavy: use the lock)::
 
@@ -58,8 +60,11 @@ def run_ours(r, x, box, mu, local_damping=0.0, threads=None, safety=None, force_
     return sim, p, wall
 
 
-def run_liggghts(sim: dem.Simulation, x0, steps, workdir):
-    """The same scene and contact law in LIGGGHTS for ``steps`` steps; returns (Packing, loop seconds)."""
+def run_liggghts(sim: dem.Simulation, x0, steps, workdir, processes=1):
+    """The same scene and contact law in LIGGGHTS for ``steps`` steps; returns (Packing, loop seconds).
+
+    ``processes`` > 1 runs it under ``mpirun``, the box cut into that many slabs along x.
+    """
     n = sim.n
     data = Path(workdir) / "cloud.data"
     with open(data, "w") as f:
@@ -88,8 +93,10 @@ def run_liggghts(sim: dem.Simulation, x0, steps, workdir):
         "steps": steps,
         "out": out,
         "skin": sim.skin,
+        "px": processes,
     }
-    cmd = ["liggghts", "-in", str(LIGGGHTS_INPUT), "-log", str(Path(workdir) / "log.liggghts"), "-screen", "none"]
+    mpi = [] if processes == 1 else ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(processes)]
+    cmd = [*mpi, "liggghts", "-in", str(LIGGGHTS_INPUT), "-log", str(Path(workdir) / "log.liggghts"), "-screen", "none"]
     for k, v in var.items():
         cmd += ["-var", k, repr(float(v)) if isinstance(v, (float, np.floating)) else str(v)]
     subprocess.run(cmd, check=True, env={**os.environ, "OMP_NUM_THREADS": "1"})
@@ -148,35 +155,6 @@ def fractal_scene(n, seed=0):
     return d / 2, x, np.array([width, width, h])
 
 
-def threads_speed(sizes, data, rows):
-    """Particle-steps per second on 1 and 2 threads, alternating (A B A B), from the same states.
-
-    Each fractal bed is first settled on one thread into its fall phase (2,000 steps) and, for the
-    smaller bed, its creep phase (60,000 steps), where list rebuilds are rare.
-    """
-    mat = dem.Material(restitution=0.5, friction=0.5, local_damping=0.7)
-    data["threads"] = []
-    for n in sizes:
-        r, x, box = fractal_scene(n)
-        sim = dem.Simulation(r, x, box=box, material=mat, threads=1)
-        phases = [("fall", 2000)] + ([("creep", 60000)] if n <= 5000 else [])
-        for phase, until in phases:
-            sim.step(until - sim.steps)
-            state = (sim.positions, sim.velocities)
-            steps = max(200, int(4e6 / n))
-            speed = {1: [], 2: []}
-            for _ in range(2):
-                for threads in (1, 2):
-                    run = dem.Simulation(r, state[0], box=box, material=mat, velocities=state[1], threads=threads)
-                    run.step(20)
-                    t0 = time.perf_counter()
-                    run.step(steps)
-                    speed[threads].append(n * steps / (time.perf_counter() - t0))
-            best = {k: max(v) for k, v in speed.items()}
-            data["threads"].append({"n": n, "phase": phase, "steps": steps, "psteps_per_s": speed})
-            rows.append([n, phase, best[1], best[2], best[2] / best[1]])
-
-
 def friction_skip(n, data):
     """What skipping rotation and tangential history at mu = 0 buys: cost of a step, same cloud."""
     r, x, box = mono_scene(n)
@@ -189,19 +167,6 @@ def friction_skip(n, data):
         out[mu] = (time.perf_counter() - t0) / 500
     data["friction_skip"] = {"n": n, "s_per_step": out}
     return out
-
-
-def protocol_study(n, mus, data, rows):
-    r, x, box = mono_scene(n)
-    for mu in mus:
-        _, p, wall = run_ours(r, x, box, mu, local_damping=0.7)
-        phi = interior_porosity(p, 2 * D)
-        bed = bed_porosity(p)
-        eq31 = float(fp.theory.phi1_from_friction(mu))
-        data["protocol_pfc"].append(
-            {"mu": mu, "n": n, "porosity_interior": phi, "porosity_bed": bed, "eq31": eq31, "wall_s": wall}
-        )
-        rows.append([mu, n, phi, bed, eq31, phi - eq31, bed - eq31, wall])
 
 
 def scaling(data, rows, quick):
@@ -239,29 +204,6 @@ def _cost_row(n, ratio, data):
     return [n, round(ratio, 3), sim._list.levels, sim._list.n_pairs, per_step * 1e3, per_step / n * 1e9, build * 1e3]
 
 
-def accuracy(n, data, rows):
-    r, x, box = mono_scene(n, seed=1)
-    # safety: the share of the per-grain critical step (Simulation.critical_dt); the step is also
-    # held to 0.1 of the shortest contact duration, so above about 0.8 that bound takes over
-    for safety in (0.4, 0.6, 0.8, 1.0):
-        for force_tol in (1e-2, 1e-3):
-            try:
-                sim, p, wall = run_ours(r, x, box, 0.5, local_damping=0.7, safety=safety, force_tol=force_tol)
-            except ValueError as exc:  # above the damped stable limit: refused, as it should be
-                data["accuracy"].append({"safety": safety, "force_tol": force_tol, "refused": str(exc)})
-                rows.append([safety, force_tol, "refused: above the stable limit", "-", "-"])
-                continue
-            except dem.NotSettledError as exc:  # a finding, not a crash: record it
-                data["accuracy"].append({"safety": safety, "force_tol": force_tol, "not_settled": str(exc)})
-                rows.append([safety, force_tol, "not settled", "max_steps", "-"])
-                continue
-            phi = interior_porosity(p, 2 * D)
-            data["accuracy"].append(
-                {"safety": safety, "force_tol": force_tol, "porosity": phi, "steps": sim.steps, "wall_s": wall}
-            )
-            rows.append([safety, force_tol, phi, sim.steps, wall])
-
-
 def pack_timing(data, rows, sizes):
     g = fp.FractalGradation(2.5, 1e-3, 8e-3)
     for n in sizes:
@@ -287,7 +229,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     quick = args.quick
     n_mono = 1000 if quick else 2000
-    data = {"side_by_side": [], "protocol_pfc": [], "scaling": [], "accuracy": [], "pack": []}
+    data = {"side_by_side": [], "scaling": [], "pack": []}
     md = []
 
     # warm up the numba caches so that no timing below includes compilation
@@ -320,29 +262,11 @@ def main(argv=None):
         )
     )
 
-    rows = []
-    threads_speed([2000] if quick else [2000, 4000, 20000], data, rows)
-    md.append("\n## Threads (fractal beds, D = 2.5, A = 8, mu = 0.5, protocol pfc; best of two alternating runs)\n")
-    md.append(table(["n", "phase", "p-steps/s, 1 thread", "p-steps/s, 2 threads", "speed-up"], rows))
-
     skip = friction_skip(n_mono, data)
     md.append(
         f"\nSkipping rotation and tangential springs at mu = 0: {skip[0.0] * 1e3:.3g} ms per step against "
         f"{skip[0.5] * 1e3:.3g} ms at mu = 0.5 ({n_mono} grains, same cloud, after 3,000 steps).\n"
     )
-
-    rows = []
-    protocol_study(n_mono, (0.0, 0.1, 0.3, 0.5, 0.7), data, rows)
-    md.append('\n## Protocol "pfc" (local damping 0.7 + e = 0.5) against Eq. 31\n')
-    md.append("Interior: 2 d from floor and surface; bed: floor to the surface height (floor and surface layers in).\n")
-    md.append(
-        table(["mu", "n", "phi interior", "phi bed", "Eq. 31", "interior - Eq. 31", "bed - Eq. 31", "wall s"], rows)
-    )
-
-    rows = []
-    accuracy(1000 if quick else 2000, data, rows)
-    md.append("\n## Run time against error (protocol pfc, mu = 0.5)\n")
-    md.append(table(["safety (share of the critical step)", "force_tol", "phi", "steps", "wall s"], rows))
 
     rows = []
     scaling(data, rows, quick)

@@ -12,9 +12,10 @@ partner, overlap delta > 0 and contact-point velocity v of i relative to the par
   |F_t| > mu f_n the force is held at mu f_n and the spring is reset to match it (slip).
 
 :func:`_pair_forces` runs over the half pair list writing only per-pair results (force on
-i, n x F_t, overlap); :func:`_collect` then gathers them per grain through the CSR index and
-adds gravity and the walls.  Nothing is scattered, so both ``prange`` loops are race-free and
-the sums are deterministic whatever the number of threads.
+i, n x F_t, overlap); :func:`_grain_force` then gathers them for one grain through the CSR
+index and adds gravity and the walls, inside the integrator's loop over grains
+(``integrate._forces_kick_drift``).  Nothing is scattered, so both ``prange`` loops are
+race-free and the sums are deterministic whatever the number of threads.
 
 Each kernel is one loop with its body written out, not a loop calling a per-pair function:
 a numba call passing a dozen arrays cost about 150 ns per pair here, five times the work of
@@ -120,8 +121,14 @@ def _contact_dashpots(radii, mass, pi, pj, kn, kt, law, r_min, zeta_table, dt, p
 
 
 @njit(cache=True)
-def _contact_law(nx, ny, nz, delta, vx, vy, vz, kn, kt, gn, gt, mu, dt, hist, h):
-    """Force on grain i and n x F_t of one contact with dashpots ``gn``, ``gt``; updates the spring ``hist[h]``."""
+def _contact_law(nx, ny, nz, delta, vx, vy, vz, kn, kt, gn, gt, mu, dt, sx, sy, sz):
+    """Force on grain i, n x F_t and the new tangential spring of one contact with dashpots ``gn``, ``gt``.
+
+    ``sx, sy, sz`` is the spring before the step; it comes back unchanged when mu = 0.  Scalars
+    in and out, no history array: a numba call that passes an array increments and decrements
+    its reference count, an atomic operation on one counter that every thread of a parallel
+    loop then contends for, once per contact.
+    """
     vn = vx * nx + vy * ny + vz * nz
     fn = kn * delta + gn * vn
     if fn < 0.0:
@@ -136,9 +143,6 @@ def _contact_law(nx, ny, nz, delta, vx, vy, vz, kn, kt, gn, gt, mu, dt, hist, h)
         vtx = vx - vn * nx
         vty = vy - vn * ny
         vtz = vz - vn * nz
-        sx = hist[h, 0]
-        sy = hist[h, 1]
-        sz = hist[h, 2]
         old2 = sx * sx + sy * sy + sz * sz
         sn = sx * nx + sy * ny + sz * nz
         sx -= sn * nx
@@ -166,16 +170,13 @@ def _contact_law(nx, ny, nz, delta, vx, vy, vz, kn, kt, gn, gt, mu, dt, hist, h)
             sx = -(ftx + gt * vtx) / kt
             sy = -(fty + gt * vty) / kt
             sz = -(ftz + gt * vtz) / kt
-        hist[h, 0] = sx
-        hist[h, 1] = sy
-        hist[h, 2] = sz
         fx += ftx
         fy += fty
         fz += ftz
         tx = ny * ftz - nz * fty
         ty = nz * ftx - nx * ftz
         tz = nx * fty - ny * ftx
-    return fx, fy, fz, tx, ty, tz
+    return fx, fy, fz, tx, ty, tz, sx, sy, sz
 
 
 @njit(cache=True, parallel=True)
@@ -246,8 +247,23 @@ def _pair_forces(
             vy += az * nx - ax * nz
             vz += ax * ny - ay * nx
         s = _stiffness_factor(law, ri, rj, r_min)
-        fx, fy, fz, tx, ty, tz = _contact_law(
-            nx, ny, nz, delta, vx, vy, vz, kn * s, kt * s, damping_n[k], damping_t[k], mu, dt, hist, k
+        fx, fy, fz, tx, ty, tz, hist[k, 0], hist[k, 1], hist[k, 2] = _contact_law(
+            nx,
+            ny,
+            nz,
+            delta,
+            vx,
+            vy,
+            vz,
+            kn * s,
+            kt * s,
+            damping_n[k],
+            damping_t[k],
+            mu,
+            dt,
+            hist[k, 0],
+            hist[k, 1],
+            hist[k, 2],
         )
         pf[k, 0] = fx
         pf[k, 1] = fy
@@ -258,8 +274,9 @@ def _pair_forces(
     return nbad
 
 
-@njit(cache=True, parallel=True)
-def _collect(
+@njit(cache=True, inline="always")
+def _grain_force(
+    p,
     x,
     v,
     w,
@@ -288,111 +305,110 @@ def _collect(
     t,
     fc,
 ):
-    """Total force and torque on every grain: gravity, its pairs, its walls.
+    """Total force and torque on grain ``p``: gravity, its pairs, its walls, into ``f[p]``, ``t[p]``.
 
     A wall contact has k_n and k_t times :func:`_stiffness_factor` of the law ``law`` (rj = 0)
     and the dashpots ``wall_damping_n[p]``, ``wall_damping_t[p]`` (:func:`_contact_dashpots`).
+    ``fc[p]`` receives the sum of its contact-force magnitudes (for the static criterion).
+    Returns (its walls overlapping beyond the limit, 1 if its force or torque is not finite).
 
-    ``fc`` receives the sum of contact-force magnitudes on each grain (for the static
-    criterion).  Returns (grains overlapping a wall beyond the limit, grains with a non-finite
-    force or torque).
+    Inlined into the caller's loop over grains (``inline="always"``), so that its array
+    arguments cost no call (``integrate._forces_kick_drift``).
     """
     nwalls = wall_axis.shape[0]
     nbad = 0
-    nnan = 0
-    for p in prange(x.shape[0]):
-        r = radii[p]
-        m = mass[p]
-        wall_factor = _stiffness_factor(law, r, 0.0, r_min)
-        kn_wall = kn * wall_factor
-        kt_wall = kt * wall_factor
-        fx = m * gravity[0]
-        fy = m * gravity[1]
-        fz = m * gravity[2]
-        tx = 0.0
-        ty = 0.0
-        tz = 0.0
-        mag = 0.0
-        for k in range(owner_start[p], owner_start[p + 1]):
-            fx += pf[k, 0]
-            fy += pf[k, 1]
-            fz += pf[k, 2]
-            tx += r * pt[k, 0]
-            ty += r * pt[k, 1]
-            tz += r * pt[k, 2]
-            mag += np.sqrt(pf[k, 0] ** 2 + pf[k, 1] ** 2 + pf[k, 2] ** 2)
-        for s in range(in_start[p], in_start[p + 1]):
-            k = in_pairs[s]
-            fx -= pf[k, 0]
-            fy -= pf[k, 1]
-            fz -= pf[k, 2]
-            tx += r * pt[k, 0]
-            ty += r * pt[k, 1]
-            tz += r * pt[k, 2]
-            mag += np.sqrt(pf[k, 0] ** 2 + pf[k, 1] ** 2 + pf[k, 2] ** 2)
-        for q in range(nwalls):
-            a = wall_axis[q]
-            side = wall_side[q]
-            h = p * nwalls + q
-            delta = r - side * (wall_pos[q] - x[p, a])
-            if delta <= 0.0:
-                wall_hist[h, 0] = 0.0
-                wall_hist[h, 1] = 0.0
-                wall_hist[h, 2] = 0.0
-                continue
-            if delta > overlap_limit * r:
-                nbad += 1
-            nx = side if a == 0 else 0.0
-            ny = side if a == 1 else 0.0
-            nz = side if a == 2 else 0.0
-            vx = v[p, 0]
-            vy = v[p, 1]
-            vz = v[p, 2]
-            if mu > 0.0:
-                vx += r * (w[p, 1] * nz - w[p, 2] * ny)
-                vy += r * (w[p, 2] * nx - w[p, 0] * nz)
-                vz += r * (w[p, 0] * ny - w[p, 1] * nx)
-            cfx, cfy, cfz, ctx, cty, ctz = _contact_law(
-                nx,
-                ny,
-                nz,
-                delta,
-                vx,
-                vy,
-                vz,
-                kn_wall,
-                kt_wall,
-                wall_damping_n[p],
-                wall_damping_t[p],
-                mu,
-                dt,
-                wall_hist,
-                h,
-            )
-            fx += cfx
-            fy += cfy
-            fz += cfz
-            tx += r * ctx
-            ty += r * cty
-            tz += r * ctz
-            mag += np.sqrt(cfx * cfx + cfy * cfy + cfz * cfz)
-        f[p, 0] = fx
-        f[p, 1] = fy
-        f[p, 2] = fz
-        t[p, 0] = tx
-        t[p, 1] = ty
-        t[p, 2] = tz
-        fc[p] = mag
-        ok = (
-            np.isfinite(fx)
-            and np.isfinite(fy)
-            and np.isfinite(fz)
-            and np.isfinite(tx)
-            and np.isfinite(ty)
-            and np.isfinite(tz)
+    r = radii[p]
+    m = mass[p]
+    wall_factor = _stiffness_factor(law, r, 0.0, r_min)
+    kn_wall = kn * wall_factor
+    kt_wall = kt * wall_factor
+    fx = m * gravity[0]
+    fy = m * gravity[1]
+    fz = m * gravity[2]
+    tx = 0.0
+    ty = 0.0
+    tz = 0.0
+    mag = 0.0
+    for k in range(owner_start[p], owner_start[p + 1]):
+        fx += pf[k, 0]
+        fy += pf[k, 1]
+        fz += pf[k, 2]
+        tx += r * pt[k, 0]
+        ty += r * pt[k, 1]
+        tz += r * pt[k, 2]
+        mag += np.sqrt(pf[k, 0] ** 2 + pf[k, 1] ** 2 + pf[k, 2] ** 2)
+    for s in range(in_start[p], in_start[p + 1]):
+        k = in_pairs[s]
+        fx -= pf[k, 0]
+        fy -= pf[k, 1]
+        fz -= pf[k, 2]
+        tx += r * pt[k, 0]
+        ty += r * pt[k, 1]
+        tz += r * pt[k, 2]
+        mag += np.sqrt(pf[k, 0] ** 2 + pf[k, 1] ** 2 + pf[k, 2] ** 2)
+    for q in range(nwalls):
+        a = wall_axis[q]
+        side = wall_side[q]
+        h = p * nwalls + q
+        delta = r - side * (wall_pos[q] - x[p, a])
+        if delta <= 0.0:
+            wall_hist[h, 0] = 0.0
+            wall_hist[h, 1] = 0.0
+            wall_hist[h, 2] = 0.0
+            continue
+        if delta > overlap_limit * r:
+            nbad += 1
+        nx = side if a == 0 else 0.0
+        ny = side if a == 1 else 0.0
+        nz = side if a == 2 else 0.0
+        vx = v[p, 0]
+        vy = v[p, 1]
+        vz = v[p, 2]
+        if mu > 0.0:
+            vx += r * (w[p, 1] * nz - w[p, 2] * ny)
+            vy += r * (w[p, 2] * nx - w[p, 0] * nz)
+            vz += r * (w[p, 0] * ny - w[p, 1] * nx)
+        cfx, cfy, cfz, ctx, cty, ctz, wall_hist[h, 0], wall_hist[h, 1], wall_hist[h, 2] = _contact_law(
+            nx,
+            ny,
+            nz,
+            delta,
+            vx,
+            vy,
+            vz,
+            kn_wall,
+            kt_wall,
+            wall_damping_n[p],
+            wall_damping_t[p],
+            mu,
+            dt,
+            wall_hist[h, 0],
+            wall_hist[h, 1],
+            wall_hist[h, 2],
         )
-        nnan += 0 if ok else 1
-    return nbad, nnan
+        fx += cfx
+        fy += cfy
+        fz += cfz
+        tx += r * ctx
+        ty += r * cty
+        tz += r * ctz
+        mag += np.sqrt(cfx * cfx + cfy * cfy + cfz * cfz)
+    f[p, 0] = fx
+    f[p, 1] = fy
+    f[p, 2] = fz
+    t[p, 0] = tx
+    t[p, 1] = ty
+    t[p, 2] = tz
+    fc[p] = mag
+    ok = (
+        np.isfinite(fx)
+        and np.isfinite(fy)
+        and np.isfinite(fz)
+        and np.isfinite(tx)
+        and np.isfinite(ty)
+        and np.isfinite(tz)
+    )
+    return nbad, 0 if ok else 1
 
 
 @njit(cache=True, parallel=True)

@@ -2,10 +2,12 @@
 
 One step is: half kick (v += dt/2 F/m, w += dt/2 T/I), drift (x += dt v, wrapped into the
 periodic box, with the Verlet-list staleness test), forces at the new positions with the
-half-step velocities, half kick; between two steps the two half kicks and the drift run as one
-loop (:func:`_kick_drift`).  The
-PFC-style local damping acts in the kicks: each component of the force (torque) is reduced
-by alpha |F_k| in the direction that opposes the velocity component (angular velocity).
+half-step velocities, half kick.  A step is two parallel loops: the pair forces
+(``forces._pair_forces``), then one loop over the grains that gathers each grain's force and
+torque, gives it the second half kick of this step, the first of the next and the next drift
+(:func:`_forces_kick_drift`).  The PFC-style local damping acts in the kicks: each component
+of the force (torque) is reduced by alpha |F_k| in the direction that opposes the velocity
+component (angular velocity).
 
 Time step (``Simulation._refresh_step``).  Grain i on summed springs K and dashpots C, the
 dashpot fed the half-step velocity, is stable for dt < 2 m / (sqrt(K m + C^2/4) + C/2)
@@ -25,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .forces import _grain_force
 from .space import _wrap
 
 __all__ = ["contact_time", "DEFAULT_SAFETY"]
@@ -47,50 +50,172 @@ def _damped(f, v, alpha):
     return f - alpha * abs(f) * (1.0 if v > 0.0 else -1.0)
 
 
-@njit(cache=True, parallel=True)
-def _kick(v, w, f, t, inv_mass, inv_inertia, half_dt, alpha, rotation):
-    """v += dt/2 F/m and (with rotation) w += dt/2 T/I, both with local damping alpha."""
-    for p in prange(v.shape[0]):
+@njit(cache=True, inline="always")
+def _kick_drift_grain(
+    p,
+    kicks,
+    drift,
+    x,
+    v,
+    w,
+    f,
+    t,
+    inv_mass,
+    inv_inertia,
+    half_dt,
+    alpha,
+    rotation,
+    images,
+    reference,
+    box,
+    periodic,
+    dt,
+    limit,
+):
+    """Grain ``p``'s ``kicks`` half kicks (v += dt/2 F/m, w += dt/2 T/I) and, with ``drift``,
+    x += dt v, wrapping periodic axes into [0, L) and counting the wraps in ``images``.
+
+    Returns 1 when the drift took the grain further than ``limit`` from ``reference`` (the
+    Verlet list is then stale), else 0.  Inlined into its callers' loops over grains.
+    """
+    for _ in range(kicks):
         for k in range(3):
             v[p, k] += half_dt * _damped(f[p, k], v[p, k], alpha) * inv_mass[p]
         if rotation:
             for k in range(3):
                 w[p, k] += half_dt * _damped(t[p, k], w[p, k], alpha) * inv_inertia[p]
+    if not drift:
+        return 0
+    d2 = 0.0
+    for k in range(3):
+        x[p, k] += dt * v[p, k]
+        d = x[p, k] - reference[p, k]
+        if periodic[k]:
+            wrapped, shift = _wrap(x[p, k], box[k])
+            x[p, k] = wrapped
+            images[p, k] += shift
+            d -= box[k] * np.round(d / box[k])
+        d2 += d * d
+    return 1 if d2 > limit * limit else 0
 
 
 @njit(cache=True, parallel=True)
 def _kick_drift(
     kicks, x, v, w, f, t, inv_mass, inv_inertia, half_dt, alpha, rotation, images, reference, box, periodic, dt, limit
 ):
-    """``kicks`` half kicks (2: the end of one step and the start of the next, same forces), then
-    x += dt v, wrapping periodic axes into [0, L) and counting the wraps in ``images``.
-
-    One loop over the grains instead of three: each grain's kicks and drift touch only its own
-    state, so fusing them is the same arithmetic with two fewer parallel regions (a region
-    costs a thread synchronisation, milliseconds on a loaded machine).  Returns how many
-    grains are now further than ``limit`` from ``reference`` (the Verlet list is stale when
-    any is).
-    """
+    """``kicks`` half kicks with the forces in ``f``, ``t``, then the drift, for every grain
+    (:func:`_kick_drift_grain`); returns how many grains left the Verlet list stale."""
     stale = 0
     for p in prange(x.shape[0]):
-        for _ in range(kicks):
-            for k in range(3):
-                v[p, k] += half_dt * _damped(f[p, k], v[p, k], alpha) * inv_mass[p]
-            if rotation:
-                for k in range(3):
-                    w[p, k] += half_dt * _damped(t[p, k], w[p, k], alpha) * inv_inertia[p]
-        d2 = 0.0
-        for k in range(3):
-            x[p, k] += dt * v[p, k]
-            d = x[p, k] - reference[p, k]
-            if periodic[k]:
-                wrapped, shift = _wrap(x[p, k], box[k])
-                x[p, k] = wrapped
-                images[p, k] += shift
-                d -= box[k] * np.round(d / box[k])
-            d2 += d * d
-        stale += 1 if d2 > limit * limit else 0
+        stale += _kick_drift_grain(
+            p,
+            kicks,
+            True,
+            x,
+            v,
+            w,
+            f,
+            t,
+            inv_mass,
+            inv_inertia,
+            half_dt,
+            alpha,
+            rotation,
+            images,
+            reference,
+            box,
+            periodic,
+            dt,
+            limit,
+        )
     return stale
+
+
+@njit(cache=True, parallel=True)
+def _forces_kick_drift(dt, kicks, drift, grains, pairs, walls, law, box, integrator):
+    """Every grain's total force and torque from the pair forces (``forces._grain_force``), then
+    its ``kicks`` half kicks and, with ``drift``, its drift, in one loop over the grains.
+
+    Each grain's gathering, kicks and drift touch only its own state and the pair forces
+    already computed, so this is the same arithmetic as three loops with two fewer parallel
+    regions (a region is a thread synchronisation).  ``kicks`` = 2, ``drift``: the end of a
+    step and the start of the next; 1, no drift: the last step of a stretch; 0: forces only.
+    The arguments are the step kernels' records (``simulation.Grains`` and the rest).
+    Returns (grains overlapping a wall beyond the limit, grains with a non-finite force or
+    torque, grains that left the Verlet list stale).
+    """
+    # The records' arrays are taken out before the parallel loop: numba (0.68 still) drops the
+    # writes a prange loop makes through a namedtuple's field (numba issues #5872, #7135); the
+    # force oracle of tests/test_dem_contact.py would see zero forces.
+    x, v, w, f, t, fc, images = grains.x, grains.v, grains.w, grains.f, grains.t, grains.fc, grains.images
+    inv_mass, inv_inertia, radii, mass = grains.inv_mass, grains.inv_inertia, grains.radii, grains.mass
+    owner_start, in_start, in_pairs = pairs.owner_start, pairs.in_start, pairs.in_pairs
+    pf, pt, reference = pairs.force, pairs.torque, pairs.reference
+    wall_axis, wall_pos, wall_side, wall_hist = walls.axis, walls.position, walls.side, walls.hist
+    wall_damping_n, wall_damping_t = walls.damping_n, walls.damping_t
+    kn, kt, code, r_min, mu = law.kn, law.kt, law.law, law.r_min, law.mu
+    lengths, periodic, gravity = box.lengths, box.periodic, box.gravity
+    alpha, rotation = integrator.alpha, integrator.rotation
+    stale_limit, overlap_limit = integrator.stale_limit, integrator.overlap_limit
+    half_dt = 0.5 * dt
+    nbad = 0
+    nnan = 0
+    stale = 0
+    for q in prange(x.shape[0]):
+        bad, nan = _grain_force(
+            q,
+            x,
+            v,
+            w,
+            radii,
+            mass,
+            gravity,
+            owner_start,
+            in_start,
+            in_pairs,
+            pf,
+            pt,
+            wall_axis,
+            wall_pos,
+            wall_side,
+            wall_hist,
+            kn,
+            kt,
+            code,
+            r_min,
+            wall_damping_n,
+            wall_damping_t,
+            mu,
+            dt,
+            overlap_limit,
+            f,
+            t,
+            fc,
+        )
+        nbad += bad
+        nnan += nan
+        stale += _kick_drift_grain(
+            q,
+            kicks,
+            drift,
+            x,
+            v,
+            w,
+            f,
+            t,
+            inv_mass,
+            inv_inertia,
+            half_dt,
+            alpha,
+            rotation,
+            images,
+            reference,
+            lengths,
+            periodic,
+            dt,
+            stale_limit,
+        )
+    return nbad, nnan, stale
 
 
 @njit(cache=True)

@@ -13,7 +13,7 @@ by i and sorted by j inside each group (a CSR layout).  The search writes while 
 a buffer sized from the previous list, and searches again with the exact room only when that
 overflows, so no capacity guess can lose a pair.  It
 stays valid until some grain has moved skin/2 from where it was at the build
-(the integrator's drift tests it for every grain at every step, ``integrate._kick_drift``).  Contact
+(the integrator's drift tests it for every grain at every step, ``integrate._kick_drift_grain``).  Contact
 history (the tangential springs) is attached to pairs and carried over a rebuild by a sorted
 merge of the old and new lists (:func:`remap_history`); a pair that left the list had opened
 and loses its spring.

@@ -31,8 +31,8 @@ import numpy as np
 from numba import njit
 
 from .._validation import as_finite_array, as_rng, check_int, check_real
-from .forces import STIFFNESS_LAWS, _collect, _contact_dashpots, _grain_springs, _pair_forces, stiffness_factor
-from .integrate import DEFAULT_SAFETY, _inertia_for, _kick, _kick_drift, _step_limit, contact_time
+from .forces import STIFFNESS_LAWS, _contact_dashpots, _grain_springs, _pair_forces, stiffness_factor
+from .integrate import DEFAULT_SAFETY, _forces_kick_drift, _inertia_for, _kick_drift, _step_limit, contact_time
 from .material import Material, damping_table
 from .neighbors import build_neighbor_list, remap_history
 
@@ -49,12 +49,12 @@ MAX_OVERLAP = 0.5
 ENERGY_CHECK_STEPS = 500
 #: Default Verlet skin as a fraction of the smallest diameter.
 DEFAULT_SKIN = 0.25
-#: Below this many grains a step runs on one thread.  On 2 quiet cores two threads step a
-#: settling A = 8 bed 1.27x faster at 2,000 grains, 1.48x at 3,000 and 1.33-1.60x at 4,000
-#: (docs/dem.md, "The cost of a step, and threads"); on a loaded machine a parallel loop waits
-#: for a descheduled thread (2 threads once ran 2,000 grains 9x slower), so the small beds of
-#: tests and notebooks stay on one.
-PARALLEL_MIN_GRAINS = 3000
+#: Below this many grains a step runs on one thread.  On 2 quiet cores two threads settle a
+#: 2,000-grain A = 8 bed (fp.pack's defaults) 1.55x faster than one and a 4,000-grain bed 1.43x
+#: (benchmarks/results/threads.md); on a loaded machine a parallel loop waits for a descheduled
+#: thread (2 threads once ran 2,000 grains 9x slower), so the small beds of tests and notebooks
+#: stay on one.
+PARALLEL_MIN_GRAINS = 2000
 #: Largest step as a share of the shortest contact duration of a listed pair: a collision then
 #: takes about ten steps and returns its restitution within 2 % on average over where in a step
 #: it starts (docs/dem.md, "Restitution at the step").
@@ -92,8 +92,14 @@ Integrator = namedtuple("Integrator", "alpha rotation stale_limit overlap_limit"
 # dispatch per step under load (docs/dem.md, "Speed"), so Python is entered only to rebuild the
 # list, to raise, and for the energy guard.
 @njit(cache=True)
-def _forces_of(dt, grains, pairs, walls, law, box, integrator):
-    """Pair forces, then the total force and torque on every grain; returns a StepStatus."""
+def _forces_of(dt, grains, pairs, walls, law, box, integrator, kicks=0, drift=False):
+    """Pair forces, then every grain's force and torque with ``kicks`` half kicks and, with
+    ``drift``, the next drift (``integrate._forces_kick_drift``); returns (StepStatus, stale).
+
+    A pair overlapping beyond the limit is known after the pair loop: the grains then get at
+    most one kick and no drift, the state a step ends in.  A wall overlap or a non-finite force
+    is found in the grain loop, after the drift (the step raises either way).
+    """
     g, p, c = grains, pairs, law
     nbad = _pair_forces(
         g.x,
@@ -118,44 +124,12 @@ def _forces_of(dt, grains, pairs, walls, law, box, integrator):
         p.torque,
         p.overlap,
     )
-    nbad_wall, nnan = _collect(
-        g.x,
-        g.v,
-        g.w,
-        g.radii,
-        g.mass,
-        box.gravity,
-        p.owner_start,
-        p.in_start,
-        p.in_pairs,
-        p.force,
-        p.torque,
-        walls.axis,
-        walls.position,
-        walls.side,
-        walls.hist,
-        c.kn,
-        c.kt,
-        c.law,
-        c.r_min,
-        walls.damping_n,
-        walls.damping_t,
-        c.mu,
-        dt,
-        integrator.overlap_limit,
-        g.f,
-        g.t,
-        g.fc,
-    )
+    if nbad:
+        kicks, drift = min(kicks, 1), False
+    nbad_wall, nnan, stale = _forces_kick_drift(dt, kicks, drift, grains, pairs, walls, law, box, integrator)
     if nnan:
-        return StepStatus.NONFINITE
-    return StepStatus.OVERLAP if nbad + nbad_wall else StepStatus.OK
-
-
-@njit(cache=True)
-def _kick_of(dt, grains, integrator):
-    g = grains
-    _kick(g.v, g.w, g.f, g.t, g.inv_mass, g.inv_inertia, 0.5 * dt, integrator.alpha, integrator.rotation)
+        return StepStatus.NONFINITE, stale
+    return (StepStatus.OVERLAP if nbad + nbad_wall else StepStatus.OK), stale
 
 
 @njit(cache=True)
@@ -185,9 +159,7 @@ def _kick_drift_of(kicks, dt, grains, pairs, box, integrator):
 @njit(cache=True)
 def _finish_step(dt, grains, pairs, walls, law, box, integrator):
     """Second half of a step whose drift is done: forces at the new positions, then the second kick."""
-    status = _forces_of(dt, grains, pairs, walls, law, box, integrator)
-    _kick_of(dt, grains, integrator)
-    return status
+    return _forces_of(dt, grains, pairs, walls, law, box, integrator, 1, False)[0]
 
 
 @njit(cache=True)
@@ -204,14 +176,11 @@ def _advance(n, dt, grains, pairs, walls, law, box, integrator):
     for s in range(n):
         if stale:
             return s, StepStatus.STALE
-        status = _forces_of(dt, grains, pairs, walls, law, box, integrator)
-        if status != StepStatus.OK or s == n - 1:
-            _kick_of(dt, grains, integrator)
-            if status != StepStatus.OK:
-                return s + 1, status
-            break
-        # the second half kick of this step, the first of the next and its drift, in one loop
-        stale = _kick_drift_of(2, dt, grains, pairs, box, integrator)
+        last = s == n - 1
+        # the second half kick of this step and, unless it is the last, the first of the next and its drift
+        status, stale = _forces_of(dt, grains, pairs, walls, law, box, integrator, 1 if last else 2, not last)
+        if status != StepStatus.OK:
+            return s + 1, status
     return n, StepStatus.OK
 
 
@@ -688,7 +657,7 @@ class Simulation:
 
     def _forces(self, dt):
         """Pair and grain forces of the current state (``dt`` advances the springs); returns a status."""
-        return _forces_of(dt, *self._kernel_state())
+        return _forces_of(dt, *self._kernel_state())[0]
 
     def _compute_forces(self):
         """Forces of the current state, without moving (used at start)."""

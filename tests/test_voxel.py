@@ -56,6 +56,33 @@ def non_overlapping_packing(n, seed, box=(1.0, 1.0, 1.0)):
     return fp.Packing(centers, radii, box=box)
 
 
+@pytest.mark.parametrize("radius", [1, 2, 3])
+def test_a_sphere_centred_on_a_voxel_holds_the_lattice_points_of_its_ball(radius):
+    # h = 1/8 is exact in binary, so every distance is exact and the voxels on the surface
+    # (i^2 + j^2 + k^2 = R^2) are in: the count is that of integer points in the ball
+    h, n = 0.125, 2 * radius + 3
+    c = (radius + 1 + 0.5) * h
+    p = fp.Packing([[c, c, c]], [radius * h], box=(n * h,) * 3, periodic=(False, False, False))
+    ijk = np.arange(-radius, radius + 1)
+    lattice = int(((ijk[:, None, None] ** 2 + ijk[None, :, None] ** 2 + ijk[None, None, :] ** 2) <= radius**2).sum())
+    assert int((~fp.voxelize(p, (n, n, n))).sum()) == lattice  # 7, 33, 123
+
+
+def test_voxel_centres_on_a_sphere_surface_are_decided_by_the_centre_test():
+    # grid-aligned spheres at voxel sizes that are not binary fractions: the surface voxels are
+    # ties to round-off, and the solved run ends used to drop some that the test keeps
+    rng = np.random.default_rng(0)
+    for h in (1 / 12, 0.1, 1 / 7):
+        n = 12
+        box = (n * h,) * 3
+        for _ in range(20):
+            centres = (rng.integers(0, n, (3, 3)) + rng.choice([0.5, 0.0], (3, 3))) * h
+            radii = rng.integers(1, 4, 3) * h * rng.choice([1.0, 0.5, np.sqrt(2)], 3)
+            p = fp.Packing(centres, radii, box=box, periodic=(False, False, False))
+            region = ((0, box[0]), (0, box[1]), (0, box[2]))
+            assert_array_equal(fp.voxelize(p, (n, n, n)), brute_force_voxelize(p, (n, n, n), region))
+
+
 def test_image_porosity_converges_to_the_exact_porosity():
     p = non_overlapping_packing(60, seed=3)
     errors = [abs(fp.metrics.porosity(fp.voxelize(p, n)) - p.porosity()) for n in (16, 32, 64, 128)]

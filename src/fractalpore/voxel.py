@@ -176,30 +176,62 @@ def _slice_lists(centers, radii, hx, nx):
     return counts, members
 
 
+#: Within this many grid steps of a point, a row's or a run's end found by solving for it is
+#: settled by the centre test itself (the solved ends are exact to about 1e-13 steps).
+_TIE = 1e-9
+
+
+@nb.njit(cache=True, inline="always")
+def _inside(s2, r2, k, h, c):
+    """The centre test of point ``k`` of a row: dx^2 + dy^2 + dz^2 <= r^2, with s2 = dx^2 + dy^2."""
+    dz = (k + 0.5) * h - c
+    return s2 + dz * dz <= r2
+
+
 @nb.njit(cache=True, inline="always")
 def _stamp_plane(plane, x, centers, radii, members, start, stop, hy, hz):
-    """Mark (False) the points of one x plane of a (sub-)voxel grid that lie in the listed spheres."""
+    """Mark (False) the points of one x plane of a (sub-)voxel grid that lie in the listed spheres.
+
+    A point is in a sphere when dx^2 + dy^2 + dz^2 <= r^2 (:func:`_inside`, the brute-force
+    test's arithmetic).  The rows a sphere reaches and the ends of its run in each row are found
+    by solving for them (a division and a square root); an end within ``_TIE`` of a point, a
+    point on the sphere's surface to round-off, is then settled by the test itself.  Without
+    that, the rounding of the division decided such points: a sphere of one voxel's radius
+    centred on a voxel got 5 voxels instead of 7, and another set under an axis swap.
+    """
     ny, nz = plane.shape
     for m in range(start, stop):
         k = members[m]
         r = radii[k]
         dx = x - centers[k, 0]
-        rho2 = r * r - dx * dx
-        if rho2 < 0.0:
+        r2 = r * r
+        if dx * dx > r2:
             continue
-        rho = np.sqrt(rho2)
+        rho = np.sqrt(r2 - dx * dx)
         cy = centers[k, 1]
         cz = centers[k, 2]
-        j0 = max(int(np.ceil((cy - rho) / hy - 0.5)), 0)
-        j1 = min(int(np.floor((cy + rho) / hy - 0.5)), ny - 1)
+        j0 = max(int(np.ceil((cy - rho) / hy - 0.5 - _TIE)), 0)
+        j1 = min(int(np.floor((cy + rho) / hy - 0.5 + _TIE)), ny - 1)
         for j in range(j0, j1 + 1):
             dy = (j + 0.5) * hy - cy
-            w2 = rho2 - dy * dy
-            if w2 < 0.0:
+            s2 = dx * dx + dy * dy
+            if s2 > r2:
                 continue
-            w = np.sqrt(w2)
-            k0 = max(int(np.ceil((cz - w) / hz - 0.5)), 0)
-            k1 = min(int(np.floor((cz + w) / hz - 0.5)), nz - 1)
+            w = np.sqrt(r2 - s2)
+            t0 = (cz - w) / hz - 0.5
+            t1 = (cz + w) / hz - 0.5
+            k0 = int(np.ceil(t0))
+            k1 = int(np.floor(t1))
+            if k0 - t0 < _TIE and not _inside(s2, r2, k0, hz, cz):  # t0 just below a point
+                k0 += 1
+            elif k0 - t0 > 1.0 - _TIE and _inside(s2, r2, k0 - 1, hz, cz):  # just above one
+                k0 -= 1
+            if t1 - k1 < _TIE and not _inside(s2, r2, k1, hz, cz):
+                k1 -= 1
+            elif t1 - k1 > 1.0 - _TIE and _inside(s2, r2, k1 + 1, hz, cz):
+                k1 += 1
+            k0 = max(k0, 0)
+            k1 = min(k1, nz - 1)
             if k1 >= k0:
                 plane[j, k0 : k1 + 1] = False
 

@@ -19,6 +19,7 @@ machine with nothing else running (heavy; use the lock)::
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import tempfile
 import time
@@ -28,9 +29,10 @@ import numpy as np
 import fractalpore as fp
 from fractalpore import dem
 from fractalpore.dem import simulation
+from fractalpore.dem.neighbors import morton_order
 from fractalpore.deposition import PROTOCOLS
 
-from ._common import table, write_results
+from ._common import results_dir, table, write_results
 from .bench_dem import mono_scene, run_liggghts, run_ours
 
 GRADATION = fp.FractalGradation(2.5, 1e-3, 8e-3)
@@ -67,7 +69,7 @@ def _step_speed(radii, x, box, material, threads, steps):
     return sim.n * steps / (time.perf_counter() - t0)
 
 
-def settles(sizes, rounds, data, rows, settled_rows):
+def settles(sizes, rounds, data):
     for n in sizes:
         wall = {1: [], 2: []}
         steps = set()
@@ -80,32 +82,59 @@ def settles(sizes, rounds, data, rows, settled_rows):
         if len(steps) != 1:
             raise RuntimeError(f"1 and 2 threads took different steps at n = {n}: {sorted(steps)}")
         (total,) = steps
-        med = {k: float(np.median(v)) for k, v in wall.items()}
         data["settles"].append({"n": n, "steps": total, "wall_s": wall})
-        rows.append([n, total, med[1], med[2], n * total / med[1], n * total / med[2], med[1] / med[2]])
         # the settled bed, restarted at rest
         material, k = _pack_material(), max(500, int(2e7 / n))
         speed = {1: [], 2: []}
         for _ in range(rounds):
             for threads in (1, 2):
                 speed[threads].append(_step_speed(packing.radii, packing.centers, packing.box, material, threads, k))
-        med = {t: float(np.median(v)) for t, v in speed.items()}
         data["settled"].append({"n": n, "steps": k, "psteps_per_s": speed})
-        settled_rows.append([n, k, med[1], med[2], med[2] / med[1]])
+
+
+def _median(runs: dict) -> dict:
+    """Median of each thread count's runs (keys 1 and 2; strings once read back from JSON)."""
+    return {int(k): float(np.median(v)) for k, v in runs.items()}
+
+
+def settle_rows(data):
+    rows, settled_rows = [], []
+    for e in data["settles"]:
+        n, total, w = e["n"], e["steps"], _median(e["wall_s"])
+        rows.append([n, total, w[1], w[2], n * total / w[1], n * total / w[2], w[1] / w[2]])
+    for e in data["settled"]:
+        v = _median(e["psteps_per_s"])
+        settled_rows.append([e["n"], e["steps"], v[1], v[2], v[2] / v[1]])
+    return rows, settled_rows
 
 
 def liggghts_bed(n, rounds, data, rows):
-    """The settled equal-sphere bed in both codes, 1 and 2 workers each."""
+    """The settled equal-sphere bed in both codes, 1 and 2 workers each.
+
+    Ours runs it twice: in the order the grains were inserted (what ``Simulation`` is given
+    here, and what ``fp.deposit`` keeps below ``SPACE_ORDER_MIN_GRAINS``) and along a Morton
+    curve (what ``fp.deposit`` stores larger beds in).
+    """
     r, x, box = mono_scene(n)
     sim, p, _ = run_ours(r, x, box, 0.5, threads=1)
     settled = p.centers
+    morton = morton_order(settled, 2.0 * float(r.min()))
     steps = max(1000, int(6e7 / n))
-    speed = {"ours, 1 thread": [], "ours, 2 threads": [], "LIGGGHTS, 1 process": [], "LIGGGHTS, 2 processes": []}
+    speed = {
+        "ours, 1 thread": [],
+        "ours, 2 threads": [],
+        "ours, Morton order, 1 thread": [],
+        "ours, Morton order, 2 threads": [],
+        "LIGGGHTS, 1 process": [],
+        "LIGGGHTS, 2 processes": [],
+    }
     with tempfile.TemporaryDirectory() as work:
         for _ in range(rounds):
             for threads in (1, 2):
-                speed[f"ours, {threads} thread{'s' * (threads > 1)}"].append(
-                    _step_speed(r, settled, box, sim.material, threads, steps)
+                name = f"{threads} thread{'s' * (threads > 1)}"
+                speed[f"ours, {name}"].append(_step_speed(r, settled, box, sim.material, threads, steps))
+                speed[f"ours, Morton order, {name}"].append(
+                    _step_speed(r[morton], settled[morton], box, sim.material, threads, steps)
                 )
             if shutil.which("liggghts"):
                 for procs in (1, 2):
@@ -122,15 +151,26 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one 1,000-grain settle, 1 round")
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--only-liggghts", action="store_true", help="rerun the LIGGGHTS bed, keep the settles' results")
     args = ap.parse_args(argv)
     rounds = 1 if args.quick else args.rounds
     data = {"settles": [], "settled": [], "rounds": rounds}
-    rows, settled_rows, ligg_rows = [], [], []
-    settles([1000] if args.quick else [1000, 2000, 4000], rounds, data, rows, settled_rows)
+    if args.only_liggghts:
+        kept = json.loads((results_dir() / "threads.json").read_text())
+        data.update(settles=kept["settles"], settled=kept["settled"], rounds=kept["rounds"], liggghts_rounds=rounds)
+        data["settles_measured"] = kept.get("settles_measured", kept["machine"]["date"])
+    else:
+        settles([1000] if args.quick else [1000, 2000, 4000], rounds, data)
+    rows, settled_rows = settle_rows(data)
+    ligg_rows = []
     liggghts_bed(1000 if args.quick else 4000, rounds, data, ligg_rows)
     md = [
         "Medians of alternating runs (1, 2, 1, 2, ...); the machine had nothing else running unless the "
         "load average above says otherwise.\n",
+        f"The settles and settled beds below were measured {data['settles_measured']} and kept; "
+        "the LIGGGHTS bed was rerun.\n"
+        if "settles_measured" in data
+        else "",
         "## Whole settles (`fp.pack`, D = 2.5, 1-8 mm, mu = 0.5, defaults)\n",
         table(
             ["n", "steps", "wall s, 1 thread", "wall s, 2 threads", "p-steps/s, 1", "p-steps/s, 2", "speed-up"], rows

@@ -125,9 +125,9 @@ def _contact_law(nx, ny, nz, delta, vx, vy, vz, kn, kt, gn, gt, mu, dt, sx, sy, 
     """Force on grain i, n x F_t and the new tangential spring of one contact with dashpots ``gn``, ``gt``.
 
     ``sx, sy, sz`` is the spring before the step; it comes back unchanged when mu = 0.  Scalars
-    in and out, no history array: a numba call that passes an array increments and decrements
-    its reference count, an atomic operation on one counter that every thread of a parallel
-    loop then contends for, once per contact.
+    in and out, as every helper of the kernels: the caller reads and writes the history array
+    (a call that passes an array also touches its reference count, shared by the threads;
+    passing scalars instead measured the same speed, docs/dem.md).
     """
     vn = vx * nx + vy * ny + vz * nz
     fn = kn * delta + gn * vn

@@ -137,8 +137,9 @@ def _forces_kick_drift(dt, kicks, drift, grains, pairs, walls, law, box, integra
     its ``kicks`` half kicks and, with ``drift``, its drift, in one loop over the grains.
 
     Each grain's gathering, kicks and drift touch only its own state and the pair forces
-    already computed, so this is the same arithmetic as three loops with two fewer parallel
-    regions (a region is a thread synchronisation).  ``kicks`` = 2, ``drift``: the end of a
+    already computed, so this is the same arithmetic as a loop for the forces and one for the
+    kicks and drift, in one parallel region instead of two (a region is a thread
+    synchronisation; the speed measured the same, docs/dem.md).  ``kicks`` = 2, ``drift``: the end of a
     step and the start of the next; 1, no drift: the last step of a stretch; 0: forces only.
     The arguments are the step kernels' records (``simulation.Grains`` and the rest).
     Returns (grains overlapping a wall beyond the limit, grains with a non-finite force or

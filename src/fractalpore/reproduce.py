@@ -12,7 +12,7 @@ two cores: the examples' default and the tests'), ``"medium"`` (A = 4, beds of a
 grains, 128^3 images, three seeds: docs/reproduction.md's comparison, measured with the DEM
 defaults before issue 14) and ``"full"`` (the paper's: A = 8, beds 4 d_max wide of 6,100-11,900
 grains, 512^3 images, D 2.1..2.9 in steps of 0.1 and the study's frictions 0, 0.1, 0.3, 0.5,
-0.7, three seeds, 10,000-grain beta beds: about 13 CPU-hours by the measured costs, run in
+0.7, three seeds, 10,000-grain beta beds: about 15 CPU-hours by the measured costs, run in
 parts by studies/paper_scale/run.py; docs/reproduction.md reports the part run so far, the
 coarse grid D = 2.1, 2.3, ..., 2.9 at the five frictions for seeds 0 and 1).
 

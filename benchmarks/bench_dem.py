@@ -50,12 +50,12 @@ def bed_porosity(p: Packing):
     return p.porosity(((0.0, p.box[0]), (0.0, p.box[1]), (0.0, p.surface_height())))
 
 
-def run_ours(r, x, box, mu, local_damping=0.0, threads=None, safety=None, force_tol=1e-3):
-    mat = dem.Material(friction=mu, restitution=0.5, local_damping=local_damping)
-    kw = {} if safety is None else {"safety": safety}
-    sim = dem.Simulation(r, x, box=box, material=mat, threads=threads, **kw)
+def run_ours(r, x, box, mu, threads=None):
+    """Our settle of the LIGGGHTS scene: the same contact law (uniform, e = 0.5), viscous damping only."""
+    mat = dem.Material(friction=mu, restitution=0.5)
+    sim = dem.Simulation(r, x, box=box, material=mat, threads=threads)
     t0 = time.perf_counter()
-    p = dem.settle(sim, progress=False, force_tol=force_tol)
+    p = dem.settle(sim, progress=False)
     wall = time.perf_counter() - t0
     return sim, p, wall
 

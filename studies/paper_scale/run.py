@@ -4,11 +4,12 @@ Every case goes through :func:`fractalpore.study.sweep` into ``study_cache.h5`` 
 file (numbers and curves, no images).  The cases are taken in the order of :func:`chunks`, the
 one that gives usable results first: one friction at a time, with the fractal beds of the
 coarse grid (D = 2.1, 2.3, ..., 2.9) and the beta beds Eq. 30 needs at it, for one seed, then
-the next seeds; then the fine D values, A = 16 and the Figure 1b map.  Each worker process
+the next seeds; then the Figure 1b map, A = 16 and the fine D values.  Each worker process
 appends the case it finished to the cache (under the cache's lock) and the driver logs it to
 ``log.jsonl``; every ``--commit-every`` minutes both are committed (``--commit``), so a run
 that is stopped loses only the cases in progress, and the next run starts where it stopped
-(cached cases are never recomputed).  After ``--stop-at`` no case starts beyond the one
+(cached cases are never recomputed; a case whose last attempt failed is skipped unless
+``--retry-failed``).  After ``--stop-at`` no case starts beyond the one
 already queued for each worker.
 
 Run from the repository root, with the library imported from a worktree of its own that no
@@ -72,11 +73,26 @@ def chunks() -> list[tuple[str, object, list[dict]]]:
             if seed == 0 and mu in FULL.size_ratio_mu:
                 cheap = [c for c in size_ratio_cases(FULL, 0, A=(2.0, 4.0)) if c["mu"] == mu]
                 out.append((f"A sweep, A = 2 and 4, mu = {mu:g}", study.fractal_case, cheap))
+    # The map and A = 16 before the fine D values: each is a result of its own (a figure),
+    # where a fine D value only refines the coarse grid's slopes.
+    out.append(("Figure 1b map", study.bidisperse_case, map_cases(FULL, 0)))
+    out.append(("A sweep, A = 16", study.fractal_case, size_ratio_cases(FULL, 0, A=16.0)))
     for seed in range(FULL.seeds):
         out.append((f"seed {seed}: fractal beds, fine D", study.fractal_case, fractal_cases(ONE_SEED, seed, D=FINE_D)))
-    out.append(("A sweep, A = 16", study.fractal_case, size_ratio_cases(FULL, 0, A=16.0)))
-    out.append(("Figure 1b map", study.bidisperse_case, map_cases(FULL, 0)))
     return out
+
+
+def failed_keys() -> set[str]:
+    """Keys of the cases whose last attempt in the log failed.  A case is deterministic (its
+    seed fixes every step), so rerunning one that failed fails the same way after the same
+    cost; ``--retry-failed`` runs them anyway (after a change that should cure them)."""
+    last = {}
+    if LOG.exists():
+        for line in LOG.read_text().splitlines():
+            record = json.loads(line)
+            function = getattr(study, record["function"])
+            last[study.case_key(function, record["case"])] = "error" in record
+    return {key for key, failed in last.items() if failed}
 
 
 def run_case(function, case: dict) -> dict:
@@ -114,17 +130,21 @@ def main() -> None:
     parser.add_argument("--stop-at", default=None, help="HH:MM (UTC, today): start no case after it")
     parser.add_argument("--commit", action="store_true", help="git commit the cache and the log as cases finish")
     parser.add_argument("--list", action="store_true", help="list the chunks, their sizes and what is cached; exit")
+    parser.add_argument("--retry-failed", action="store_true", help="rerun the cases whose last attempt failed")
     args = parser.parse_args()
     stop = None
     if args.stop_at:
         h, m = map(int, args.stop_at.split(":"))
         stop = dt.datetime.now(dt.timezone.utc).replace(hour=h, minute=m, second=0, microsecond=0)
     have = set(study._read_cache(CACHE)) if CACHE.exists() else set()
+    failed = set() if args.retry_failed else failed_keys()
     todo = []
     for name, function, cases in chunks():
         missing = [c for c in cases if study.case_key(function, c) not in have]
-        print(f"{name}: {len(cases) - len(missing)}/{len(cases)} cached", flush=True)
-        todo += [(name, function, c) for c in missing]
+        skipped = [c for c in missing if study.case_key(function, c) in failed]
+        note = f", {len(skipped)} failed before and skipped (--retry-failed runs them)" if skipped else ""
+        print(f"{name}: {len(cases) - len(missing)}/{len(cases)} cached{note}", flush=True)
+        todo += [(name, function, c) for c in missing if c not in skipped]
     if args.list or not todo:
         return
     last_commit, finished = time.monotonic(), 0

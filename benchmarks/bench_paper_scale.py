@@ -70,7 +70,7 @@ def memory_order(tiles_list, repeats=5, steps=300):
 
     The 2,000-grain uniform bed (seed 0) is tiled ``tiles`` x ``tiles`` (periodic in x and y, so
     the tiles join seamlessly); its grains are shuffled, as sampling leaves them, or sorted with
-    ``dem.neighbors.morton_order`` on d_min cells, as ``fp.deposit`` does from 10,000 grains up.
+    ``dem.neighbors.morton_order`` on d_min cells, as ``fp.deposit`` does with every bed.
     """
     bed = fp.pack(GRADATION, n=2000, friction=0.5, seed=0, progress=False)
     rows = []

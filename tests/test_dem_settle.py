@@ -108,12 +108,9 @@ def test_morton_order_is_a_permutation_that_keeps_neighbours_together():
     assert step < 0.3 * np.linalg.norm(np.diff(x, axis=0), axis=1).mean()
 
 
-def test_deposit_in_space_order_returns_the_grains_in_the_order_given(monkeypatch):
-    import sys
-
+def test_deposit_in_space_order_returns_the_grains_in_the_order_given():
     rng = np.random.default_rng(3)
     radii = 0.5e-3 * rng.uniform(1, 2, 200)
-    monkeypatch.setattr(sys.modules["fractalpore.deposition"], "SPACE_ORDER_MIN_GRAINS", 2)
     p = fp.deposit(radii, friction=0.5, seed=1, progress=False)
     assert np.array_equal(p.radii, radii)
     d = p.centers[:, None] - p.centers[None]
@@ -121,6 +118,7 @@ def test_deposit_in_space_order_returns_the_grains_in_the_order_given(monkeypatc
     gap = np.linalg.norm(d, axis=-1) - (radii[:, None] + radii[None]) + np.eye(200)
     assert gap.min() > -0.05 * 2 * radii.min()  # contacts, not grains shuffled onto each other
     assert p.meta["kinetic_number"] < 1e-4
+    assert p.meta["packing_revision"] == fp.deposition.PACKING_REVISION
 
 
 def test_pack_records_the_stiffness_law():

@@ -335,6 +335,19 @@ def test_the_key_of_the_real_cases_holds_their_deposition_protocol(monkeypatch):
     assert study.bidisperse_case.protocol["deposit"]["protocol"] == "pfc"
 
 
+def test_a_bed_of_another_packing_revision_is_never_served():
+    # a DEM change that alters the packing raises deposition.PACKING_REVISION; the key sees it
+    from fractalpore import deposition
+
+    for function, params in (
+        (study.fractal_case, {"D": 2.5, "mu": 0.5, "seed": 0}),
+        (study.bidisperse_case, {"d_r": 1.1, "c_r": 1.0, "mu": 0.0, "seed": 2}),
+    ):
+        assert function.protocol["packing_revision"] == deposition.PACKING_REVISION
+        older = study.case_key(function, params, protocol={"packing_revision": deposition.PACKING_REVISION - 1})
+        assert older != study.case_key(function, params)
+
+
 def test_cached_table_lists_a_grid_first_then_the_other_cached_cases(tmp_path, cases_module):
     cache = tmp_path / "s.h5"
     study.sweep(cases_module.poly, study.grid(x=[1, 2], seed=[0], log_dir=[str(tmp_path)]), cache, progress=False)

@@ -28,7 +28,7 @@ from .dem.simulation import Simulation
 from .grains import FractalGradation
 from .packing import Packing
 
-__all__ = ["pack", "deposit", "PROTOCOLS", "SPACE_ORDER_MIN_GRAINS", "STIFFNESS_LAW", "DENSITY_SCALING"]
+__all__ = ["pack", "deposit", "PROTOCOLS", "PACKING_REVISION", "STIFFNESS_LAW", "DENSITY_SCALING"]
 
 #: fp.pack's contact law: PFC3D's deformability law, the study's own.  Of the three laws it
 #: settles an A = 8 bed in the fewest steps at a converged porosity (docs/dem.md, "The
@@ -38,9 +38,12 @@ STIFFNESS_LAW = "pfc"
 #: +0.0007 +- 0.0008 (interior) and +0.0002 +- 0.0023 (bed) over 10 paired seeds.
 DENSITY_SCALING = 2.0
 
-#: From this many grains :func:`deposit` simulates the grains in Morton order: 1.27x faster
-#: per step at 32,000 grains, 1.08x at 8,000 (benchmarks/results/paper_scale.md).
-SPACE_ORDER_MIN_GRAINS = 10000
+#: Raised whenever a change alters the packing that the same arguments give, round-off
+#: included.  It is part of every study case's key (``study.fractal_case.protocol``), so a
+#: sweep cache is never served a bed that other code made.  Revision 2 (2026-12-20): every
+#: bed is simulated in Morton order; revision 1 did so only from 10,000 grains, and the
+#: study at the paper's scale (studies/paper_scale) was made with it.
+PACKING_REVISION = 2
 
 #: Named deposition protocols: restitution, local damping, cloud solid fraction.
 PROTOCOLS = {
@@ -215,12 +218,12 @@ def deposit(
         width = max(_cube_width(radii), 5.0 * float(radii.max()))
     width = check_real("width", width, 0.0, low_inclusive=False)
     positions, height = random_cloud(radii, width, solid_fraction=params["insertion_fraction"], seed=rng)
-    # Large beds are simulated in space order (cache locality, neighbors.morton_order) and
-    # handed back in the order of ``radii``; below SPACE_ORDER_MIN_GRAINS the gain is small
-    # and the order, so the round-off and the packing, stay those of the input.
-    order = morton_order(positions, 2.0 * float(radii.min())) if radii.size >= SPACE_ORDER_MIN_GRAINS else None
-    if order is not None:
-        radii, positions = radii[order], positions[order]
+    # Simulated in space order and handed back in the order of ``radii``: a pair's grains sit
+    # close in memory, 1.27x faster per step on one thread at 32,000 grains, and on two
+    # threads each core keeps its own half of the box (1.82x against 1.56x in sampled order
+    # at 2,000 grains; docs/dem.md, "Memory order").
+    order = morton_order(positions, 2.0 * float(radii.min()))
+    radii, positions = radii[order], positions[order]
     material = Material(
         density=density,
         restitution=params["restitution"],
@@ -241,6 +244,7 @@ def deposit(
     info = {
         **(meta or {}),
         "seed": seed_label if seed_label is not None else (seed if isinstance(seed, int) else None),
+        "packing_revision": PACKING_REVISION,
         "protocol": {
             "name": protocol,
             **params,
@@ -253,8 +257,6 @@ def deposit(
     packing = settle(
         sim, tol=tol, force_tol=force_tol, progress=progress, meta=info, density_scaling=density_scaling, trace=trace
     )
-    if order is None:
-        return packing
     back = np.empty_like(order)
     back[order] = np.arange(order.size)
     return Packing(packing.centers[back], packing.radii[back], packing.box, packing.periodic, meta=packing.meta)

@@ -52,7 +52,7 @@ from ._serialize import Serializable
 from ._validation import check_int, check_real
 from ._version import __version__
 from .analysis import run_material
-from .deposition import PROTOCOLS, deposit, pack
+from .deposition import PACKING_REVISION, PROTOCOLS, deposit, pack
 from .io import FileFormatError, atomic_path, open_hdf5
 
 __all__ = [
@@ -581,6 +581,7 @@ fractal_case.protocol = {
     "run_material": _defaults(run_material, ("d_min", "n")),
     "pack": _defaults(pack),
     "deposition": PROTOCOLS[_defaults(pack)["protocol"]],
+    "packing_revision": PACKING_REVISION,
 }
 
 
@@ -632,7 +633,11 @@ def bidisperse_case(d_r: float, c_r: float, mu: float, seed: int, n: int = 800, 
     }
 
 
-bidisperse_case.protocol = {"deposit": {**_defaults(deposit), "protocol": "pfc"}, "deposition": PROTOCOLS["pfc"]}
+bidisperse_case.protocol = {
+    "deposit": {**_defaults(deposit), "protocol": "pfc"},
+    "deposition": PROTOCOLS["pfc"],
+    "packing_revision": PACKING_REVISION,
+}
 
 
 def _interior(packing, margin: float, what: str) -> np.ndarray:

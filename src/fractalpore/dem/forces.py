@@ -11,7 +11,7 @@ partner, overlap delta > 0 and contact-point velocity v of i relative to the par
   by v_t dt, and gives F_t = -k_t xi - gamma_t v_t with gamma_t = 2 zeta sqrt(m_eff k_t); when
   |F_t| > mu f_n the force is held at mu f_n and the spring is reset to match it (slip).
 
-:func:`_pair_forces` runs over the half pair list writing only per-pair results (force on
+:func:`_pair_forces` runs over the half pair list, owner by owner, writing only per-pair results (force on
 i, n x F_t, overlap); :func:`_grain_force` then gathers them for one grain through the CSR
 index and adds gravity and the walls, inside the integrator's loop over grains
 (``integrate._forces_kick_drift``).  Nothing is scattered, so both ``prange`` loops are
@@ -187,8 +187,8 @@ def _pair_forces(
     radii,
     box,
     periodic,
-    pi,
     pj,
+    owner_start,
     hist,
     kn,
     kt,
@@ -207,70 +207,76 @@ def _pair_forces(
 
     A pair's springs are k_n and k_t times :func:`_stiffness_factor` of the law ``law``; its
     dashpots are ``damping_n[k]`` and ``damping_t[k]`` (:func:`_contact_dashpots`).
+
+    The loop runs over the owners (the pairs ``owner_start[i]:owner_start[i + 1]`` of grain
+    i), not over the pairs, so that each thread computes the pairs of the grains it then
+    integrates in the grain loop (both loops split ``range(n)`` alike): only the pairs that
+    cross between the two index halves are written by one core and read by the other (in
+    Morton order 9.6 % of them at 2,000 grains, 12.9 % split by pairs; docs/dem.md).
     """
     nbad = 0
-    for k in prange(pi.shape[0]):
-        i = pi[k]
-        j = pj[k]
-        dx = _nearest_image(x[j, 0] - x[i, 0], box[0], periodic[0])
-        dy = _nearest_image(x[j, 1] - x[i, 1], box[1], periodic[1])
-        dz = _nearest_image(x[j, 2] - x[i, 2], box[2], periodic[2])
-        d2 = dx * dx + dy * dy + dz * dz
-        ri = radii[i]
-        rj = radii[j]
-        rs = ri + rj
-        if d2 >= rs * rs:
-            for c in range(3):
-                hist[k, c] = 0.0
-                pf[k, c] = 0.0
-                pt[k, c] = 0.0
-            pdelta[k] = 0.0
-            continue
-        dist = np.sqrt(d2)
-        delta = rs - dist
-        pdelta[k] = delta
-        nbad += 1 if delta > overlap_limit * min(ri, rj) else 0
-        if dist == 0.0:
-            continue
-        nx = dx / dist
-        ny = dy / dist
-        nz = dz / dist
-        vx = v[i, 0] - v[j, 0]
-        vy = v[i, 1] - v[j, 1]
-        vz = v[i, 2] - v[j, 2]
-        if mu > 0.0:
-            # contact-point velocity adds (r_i w_i + r_j w_j) x n
-            ax = ri * w[i, 0] + rj * w[j, 0]
-            ay = ri * w[i, 1] + rj * w[j, 1]
-            az = ri * w[i, 2] + rj * w[j, 2]
-            vx += ay * nz - az * ny
-            vy += az * nx - ax * nz
-            vz += ax * ny - ay * nx
-        s = _stiffness_factor(law, ri, rj, r_min)
-        fx, fy, fz, tx, ty, tz, hist[k, 0], hist[k, 1], hist[k, 2] = _contact_law(
-            nx,
-            ny,
-            nz,
-            delta,
-            vx,
-            vy,
-            vz,
-            kn * s,
-            kt * s,
-            damping_n[k],
-            damping_t[k],
-            mu,
-            dt,
-            hist[k, 0],
-            hist[k, 1],
-            hist[k, 2],
-        )
-        pf[k, 0] = fx
-        pf[k, 1] = fy
-        pf[k, 2] = fz
-        pt[k, 0] = tx
-        pt[k, 1] = ty
-        pt[k, 2] = tz
+    for i in prange(owner_start.shape[0] - 1):
+        for k in range(owner_start[i], owner_start[i + 1]):
+            j = pj[k]
+            dx = _nearest_image(x[j, 0] - x[i, 0], box[0], periodic[0])
+            dy = _nearest_image(x[j, 1] - x[i, 1], box[1], periodic[1])
+            dz = _nearest_image(x[j, 2] - x[i, 2], box[2], periodic[2])
+            d2 = dx * dx + dy * dy + dz * dz
+            ri = radii[i]
+            rj = radii[j]
+            rs = ri + rj
+            if d2 >= rs * rs:
+                for c in range(3):
+                    hist[k, c] = 0.0
+                    pf[k, c] = 0.0
+                    pt[k, c] = 0.0
+                pdelta[k] = 0.0
+                continue
+            dist = np.sqrt(d2)
+            delta = rs - dist
+            pdelta[k] = delta
+            nbad += 1 if delta > overlap_limit * min(ri, rj) else 0
+            if dist == 0.0:
+                continue
+            nx = dx / dist
+            ny = dy / dist
+            nz = dz / dist
+            vx = v[i, 0] - v[j, 0]
+            vy = v[i, 1] - v[j, 1]
+            vz = v[i, 2] - v[j, 2]
+            if mu > 0.0:
+                # contact-point velocity adds (r_i w_i + r_j w_j) x n
+                ax = ri * w[i, 0] + rj * w[j, 0]
+                ay = ri * w[i, 1] + rj * w[j, 1]
+                az = ri * w[i, 2] + rj * w[j, 2]
+                vx += ay * nz - az * ny
+                vy += az * nx - ax * nz
+                vz += ax * ny - ay * nx
+            s = _stiffness_factor(law, ri, rj, r_min)
+            fx, fy, fz, tx, ty, tz, hist[k, 0], hist[k, 1], hist[k, 2] = _contact_law(
+                nx,
+                ny,
+                nz,
+                delta,
+                vx,
+                vy,
+                vz,
+                kn * s,
+                kt * s,
+                damping_n[k],
+                damping_t[k],
+                mu,
+                dt,
+                hist[k, 0],
+                hist[k, 1],
+                hist[k, 2],
+            )
+            pf[k, 0] = fx
+            pf[k, 1] = fy
+            pf[k, 2] = fz
+            pt[k, 0] = tx
+            pt[k, 1] = ty
+            pt[k, 2] = tz
     return nbad
 
 

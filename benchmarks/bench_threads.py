@@ -5,7 +5,10 @@
    the same steps and the wall times compare the same work.
 2. Settled fractal beds: the packings of (1) restarted at rest with ``fp.pack``'s material and
    stepped on 1 and 2 threads.
-3. The LIGGGHTS settled bed: 4,000 equal spheres (d = 1 mm, mu = 0.5, uniform law, e = 0.5,
+3. What storing every bed in Morton order (``deposition.PACKING_REVISION`` 2) costs in porosity:
+   paired seeds of a 2,000-grain bed packed in Morton order (the default) and in the order
+   the grains were sampled (revision 1 below 10,000 grains).
+4. The LIGGGHTS settled bed: 4,000 equal spheres (d = 1 mm, mu = 0.5, uniform law, e = 0.5,
    viscous damping only) settled by ours, then the same bed stepped from rest for the same
    steps, springs and dt by ours (1 and 2 threads) and by LIGGGHTS (``mpirun -np 1`` and
    ``-np 2``, benchmarks/liggghts/settle.in); particle-steps per second of the loop.
@@ -13,7 +16,10 @@
 Every speed is the median of ``--rounds`` alternating runs.  Run from the repository root on a
 machine with nothing else running (heavy; use the lock)::
 
-    flock /tmp/fractalpore-bench.lock python -m benchmarks.bench_threads [--quick]
+    flock /tmp/fractalpore-bench.lock python -m benchmarks.bench_threads [--quick] [--only PART ...]
+
+``--only settles order liggghts`` reruns those parts (1-2, 3, 4) and keeps the others' results
+from ``results/threads.json``, each with the date it was measured.
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ import time
 import numpy as np
 
 import fractalpore as fp
-from fractalpore import dem
+from fractalpore import dem, deposition
 from fractalpore.dem import simulation
 from fractalpore.dem.neighbors import morton_order
 from fractalpore.deposition import PROTOCOLS
@@ -48,6 +54,42 @@ def _pack(n, threads):
         return p, time.perf_counter() - t0
     finally:
         simulation.PARALLEL_MIN_GRAINS = keep
+
+
+def order_porosity(n, seeds, data):
+    """Interior (margin d_max) and bed porosity and steps of ``fp.pack`` beds in Morton order
+    and in sampled order (``deposition.morton_order`` replaced by the identity), same seeds."""
+    keep = deposition.morton_order
+    rows = []
+    for seed in seeds:
+        row = {"seed": seed}
+        for name in ("morton", "sampled"):
+            if name == "sampled":
+                deposition.morton_order = lambda x, cell: np.arange(len(x))
+            try:
+                p = fp.pack(GRADATION, n=n, friction=0.5, seed=seed, progress=False)
+            finally:
+                deposition.morton_order = keep
+            bed = ((0.0, p.box[0]), (0.0, p.box[1]), (0.0, p.surface_height()))
+            row[name] = {
+                "interior": p.porosity(p.interior(GRADATION.d_max)),
+                "bed": p.porosity(bed),
+                "steps": int(p.meta["steps"]),
+            }
+        rows.append(row)
+    data["order_porosity"] = {"n": n, "rows": rows}
+
+
+def order_rows(data):
+    """Per quantity: mean in each order, and the paired difference Morton - sampled with its SE."""
+    rows = data["order_porosity"]["rows"]
+    out = []
+    for key in ("interior", "bed", "steps"):
+        m = np.array([r["morton"][key] for r in rows], float)
+        s = np.array([r["sampled"][key] for r in rows], float)
+        d = m - s
+        out.append([key, s.mean(), m.mean(), d.mean(), d.std(ddof=1) / np.sqrt(d.size), s.std(ddof=1)])
+    return out
 
 
 def _pack_material():
@@ -108,12 +150,11 @@ def settle_rows(data):
     return rows, settled_rows
 
 
-def liggghts_bed(n, rounds, data, rows):
+def liggghts_bed(n, rounds, data):
     """The settled equal-sphere bed in both codes, 1 and 2 workers each.
 
     Ours runs it twice: in the order the grains were inserted (what ``Simulation`` is given
-    here, and what ``fp.deposit`` keeps below ``SPACE_ORDER_MIN_GRAINS``) and along a Morton
-    curve (what ``fp.deposit`` stores larger beds in).
+    here) and along a Morton curve (what ``fp.deposit`` stores every bed in).
     """
     r, x, box = mono_scene(n)
     sim, p, _ = run_ours(r, x, box, 0.5, threads=1)
@@ -140,45 +181,68 @@ def liggghts_bed(n, rounds, data, rows):
                 for procs in (1, 2):
                     _, loop = run_liggghts(sim, settled, steps, work, processes=procs)
                     speed[f"LIGGGHTS, {procs} process{'es' * (procs > 1)}"].append(n * steps / loop)
-    med = {k: float(np.median(v)) if v else float("nan") for k, v in speed.items()}
     data["liggghts_bed"] = {"n": n, "steps": steps, "settle_steps": sim.steps, "psteps_per_s": speed}
+
+
+def liggghts_rows(data):
+    speed = data["liggghts_bed"]["psteps_per_s"]
+    med = {k: float(np.median(v)) if v else float("nan") for k, v in speed.items()}
     serial = med["LIGGGHTS, 1 process"]
-    for k, v in med.items():
-        rows.append([k, v, v / serial])
+    return [[k, v, v / serial] for k, v in med.items()]
+
+
+PARTS = ("settles", "order", "liggghts")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one 1,000-grain settle, 1 round")
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--only-liggghts", action="store_true", help="rerun the LIGGGHTS bed, keep the settles' results")
+    ap.add_argument(
+        "--only", nargs="+", choices=PARTS, default=PARTS, help="rerun these parts, keep the others' results"
+    )
+    ap.add_argument("--order-seeds", type=int, default=10, help="paired seeds of the order's porosity (default 10)")
     args = ap.parse_args(argv)
     rounds = 1 if args.quick else args.rounds
-    data = {"settles": [], "settled": [], "rounds": rounds}
-    if args.only_liggghts:
-        kept = json.loads((results_dir() / "threads.json").read_text())
-        data.update(settles=kept["settles"], settled=kept["settled"], rounds=kept["rounds"], liggghts_rounds=rounds)
-        data["settles_measured"] = kept.get("settles_measured", kept["machine"]["date"])
-    else:
-        settles([1000] if args.quick else [1000, 2000, 4000], rounds, data)
+    data = {"settles": [], "settled": [], "rounds": {}, "measured": {}}
+    kept = json.loads((results_dir() / "threads.json").read_text()) if set(args.only) != set(PARTS) else {}
+    stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    for part in PARTS:
+        if part not in args.only:
+            fields = {"settles": ("settles", "settled"), "order": ("order_porosity",), "liggghts": ("liggghts_bed",)}
+            data.update({f: kept[f] for f in fields[part]})
+            data["rounds"][part] = kept["rounds"][part]
+            data["measured"][part] = kept["measured"][part]
+            continue
+        data["rounds"][part], data["measured"][part] = rounds, stamp
+        if part == "settles":
+            settles([1000] if args.quick else [1000, 2000, 4000], rounds, data)
+        elif part == "order":
+            order_porosity(1000 if args.quick else 2000, range(2 if args.quick else args.order_seeds), data)
+        else:
+            liggghts_bed(1000 if args.quick else 4000, rounds, data)
     rows, settled_rows = settle_rows(data)
-    ligg_rows = []
-    liggghts_bed(1000 if args.quick else 4000, rounds, data, ligg_rows)
+    when = "; ".join(f"{part} {data['measured'][part]} ({data['rounds'][part]} rounds)" for part in PARTS)
     md = [
         "Medians of alternating runs (1, 2, 1, 2, ...); the machine had nothing else running unless the "
         "load average above says otherwise.\n",
-        f"The settles and settled beds below were measured {data['settles_measured']} and kept; "
-        "the LIGGGHTS bed was rerun.\n"
-        if "settles_measured" in data
-        else "",
+        f"Each part when measured: {when}.\n",
         "## Whole settles (`fp.pack`, D = 2.5, 1-8 mm, mu = 0.5, defaults)\n",
         table(
             ["n", "steps", "wall s, 1 thread", "wall s, 2 threads", "p-steps/s, 1", "p-steps/s, 2", "speed-up"], rows
         ),
         "\n## The settled fractal beds, restarted at rest\n",
         table(["n", "steps", "p-steps/s, 1 thread", "p-steps/s, 2 threads", "speed-up"], settled_rows),
+        f"\n## Morton order for every bed: the porosity it moves ({data['order_porosity']['n']:,} grains, "
+        f"{len(data['order_porosity']['rows'])} paired seeds)\n",
+        "Interior: margin d_max from floor and free surface; bed: floor to free surface.  The two orders "
+        "settle the same cloud with other round-off, so each pair is two samples of one protocol.\n",
+        table(
+            ["quantity", "sampled order (mean)", "Morton order (mean)", "paired difference", "its SE", "seed SD"],
+            order_rows(data),
+        ),
         "\n## The LIGGGHTS settled bed (equal spheres, same springs, dt and steps)\n",
-        table(["run", "particle-steps per second", "over LIGGGHTS serial"], ligg_rows),
+        table(["run", "particle-steps per second", "over LIGGGHTS serial"], liggghts_rows(data)),
     ]
     print(write_results("threads", data, "\n".join(md)))
 

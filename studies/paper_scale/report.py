@@ -8,7 +8,9 @@ whose cases are not all cached is skipped and named).  Figures 9 and 20 rerun th
 to show their images and Figure 1b needs the map's beds: they are made only with ``--images``
 and when the map is cached.  Writes ``scale.json`` there: the scale the figures stand for.
 
-    python studies/paper_scale/report.py
+    PYTHONPATH=../frozen/src python studies/paper_scale/report.py
+
+with the library of the commit that made the cache (run.py's ``STUDY_COMMIT``).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from run import check_library
 from scipy.stats import linregress
 
 from fractalpore import study, theory
@@ -46,15 +49,28 @@ def cached(function, cases, keys) -> bool:
 
 
 def complete_scale(keys):
-    """The ``full`` scale cut down to what is cached, or None when not even one seed of a grid is."""
+    """The ``full`` scale cut down to what is cached, or None when not even one seed of a grid is.
+
+    Of the seed counts cached, the one that keeps the most frictions complete (beta beds
+    included), and of those the most seeds: a third seed that lacks one beta bed would
+    otherwise drop a whole friction from every figure.
+    """
     one = replace(FULL, seeds=1)
     seeds = 0
     while seeds < FULL.seeds and any(
         cached(study.fractal_case, fractal_cases(one, seeds, D=[D]), keys) for D in FULL.D
     ):
         seeds += 1
-    if seeds == 0:
-        return None
+    best = None
+    for count in range(seeds, 0, -1):
+        part = _with_seeds(keys, count)
+        if best is None or len(part.mu) > len(best.mu):
+            best = part
+    return best
+
+
+def _with_seeds(keys, seeds):
+    """The ``full`` scale at ``seeds`` seeds, cut down to the frictions and D values cached."""
     part = replace(FULL, seeds=seeds)
     # the frictions with their beta beds and at least two D values, then the D values every one of them has
     mu = tuple(
@@ -191,6 +207,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--images", action="store_true", help="also Figures 9 and 20 (three packings rerun)")
     args = parser.parse_args()
+    check_library()  # the cache's keys are those of the library that made it
     stored = study._read_cache(CACHE)  # read once: what is cached, and the seed spread
     keys = set(stored)
     sc = complete_scale(keys)

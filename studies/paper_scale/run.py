@@ -13,10 +13,12 @@ that is stopped loses only the cases in progress, and the next run starts where 
 already queued for each worker.
 
 Run from the repository root, with the library imported from a worktree of its own that no
-one edits meanwhile (a case's cache key holds the code of its case function, not of the
-whole library)::
+one edits meanwhile, made at the commit the cache was made with (``STUDY_COMMIT``: a case's
+key holds its case function's code and ``deposition.PACKING_REVISION``, not the whole
+library's code; main has since moved to packing revision 2, whose beds are other samples of
+the same protocol, so it neither finds these cases nor may add to them)::
 
-    git worktree add --detach ../frozen HEAD
+    git worktree add --detach ../frozen b2929ab
     PYTHONPATH=../frozen/src NUMBA_NUM_THREADS=1 nohup python studies/paper_scale/run.py \\
         --processes 2 --commit --stop-at 20:05 > /tmp/study.out 2>&1 &
 
@@ -38,7 +40,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import replace
 from pathlib import Path
 
-from fractalpore import study
+from fractalpore import deposition, study
 from fractalpore.reproduce import SCALES, beta_cases, fractal_cases, map_cases, size_ratio_cases
 
 HERE = Path(__file__).resolve().parent
@@ -46,6 +48,10 @@ CACHE = HERE / "study_cache.h5"
 LOG = HERE / "log.jsonl"
 FULL = SCALES["full"]
 ONE_SEED = replace(FULL, seeds=1)  # the case builders take seeds seed, seed + 1, ...: one at a time here
+#: The commit whose library made every case of the cache, and its packing revision (1: the
+#: revision before ``deposition.PACKING_REVISION`` existed).
+STUDY_COMMIT = "b2929ab"
+STUDY_PACKING_REVISION = 1
 COARSE_D = (2.1, 2.3, 2.5, 2.7, 2.9)
 FINE_D = (2.2, 2.4, 2.6, 2.8)
 
@@ -95,6 +101,16 @@ def failed_keys() -> set[str]:
     return {key for key, failed in last.items() if failed}
 
 
+def check_library() -> None:
+    """Exit unless the library imported is the one the cache was made with."""
+    revision = getattr(deposition, "PACKING_REVISION", 1)
+    if revision != STUDY_PACKING_REVISION:
+        raise SystemExit(
+            f"this library packs at revision {revision}; the study's cache was made at revision "
+            f"{STUDY_PACKING_REVISION}: run with PYTHONPATH=<a worktree of commit {STUDY_COMMIT}>/src"
+        )
+
+
 def run_case(function, case: dict) -> dict:
     """One case in a worker process, appended to the cache there (under the cache's lock)."""
     start = time.perf_counter()
@@ -132,6 +148,7 @@ def main() -> None:
     parser.add_argument("--list", action="store_true", help="list the chunks, their sizes and what is cached; exit")
     parser.add_argument("--retry-failed", action="store_true", help="rerun the cases whose last attempt failed")
     args = parser.parse_args()
+    check_library()
     stop = None
     if args.stop_at:
         h, m = map(int, args.stop_at.split(":"))

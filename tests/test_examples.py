@@ -41,8 +41,10 @@ def test_figure_5_at_the_quick_scale_shows_friction_loosening_the_bed_as_eq31_do
     d = json.loads((tmp_path / "fig05_mono_porosity.json").read_text())
     assert d["mu"] == [0.0, 0.5, 0.7]
     interior, bed, eq31 = (np.array(d[k]) for k in ("interior_mean", "bed_mean", "eq31"))
-    # friction loosens the bed, by far more than a bed's seed spread (0.003-0.007, tests/test_packing_porosity.py)
-    assert np.all(np.diff(interior) > 0.01) and np.all(np.diff(bed) > 0.01)
+    # friction loosens the bed, by far more than a bed's seed spread (0.003-0.007, tests/test_packing_porosity.py);
+    # from mu = 0.5 to 0.7 Eq. 31 rises by only 0.0053, within that spread, so one seed cannot order those two
+    assert np.all(interior[1:] - interior[0] > 0.05) and np.all(bed[1:] - bed[0] > 0.05)
+    assert eq31[2] - eq31[1] < 0.006
     # docs/dem.md: the whole bed lies within 0.015 of Eq. 31 at 2,000 grains; a 400-grain bed adds
     # its seed spread; the interior, away from floor and surface, is denser than Eq. 31
     assert np.all(np.abs(bed - eq31) < 0.02)

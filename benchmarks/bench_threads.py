@@ -191,7 +191,8 @@ def liggghts_rows(data):
     return [[k, v, v / serial] for k, v in med.items()]
 
 
-PARTS = ("settles", "order", "liggghts")
+#: The parts ``--only`` picks, and the fields of the results each one writes.
+PARTS = {"settles": ("settles", "settled"), "order": ("order_porosity",), "liggghts": ("liggghts_bed",)}
 
 
 def main(argv=None):
@@ -199,7 +200,11 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="one 1,000-grain settle, 1 round")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument(
-        "--only", nargs="+", choices=PARTS, default=PARTS, help="rerun these parts, keep the others' results"
+        "--only",
+        nargs="+",
+        choices=tuple(PARTS),
+        default=tuple(PARTS),
+        help="rerun these parts, keep the others' results",
     )
     ap.add_argument("--order-seeds", type=int, default=10, help="paired seeds of the order's porosity (default 10)")
     args = ap.parse_args(argv)
@@ -209,8 +214,7 @@ def main(argv=None):
     stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     for part in PARTS:
         if part not in args.only:
-            fields = {"settles": ("settles", "settled"), "order": ("order_porosity",), "liggghts": ("liggghts_bed",)}
-            data.update({f: kept[f] for f in fields[part]})
+            data.update({f: kept[f] for f in PARTS[part]})
             data["rounds"][part] = kept["rounds"][part]
             data["measured"][part] = kept["measured"][part]
             continue
@@ -222,7 +226,9 @@ def main(argv=None):
         else:
             liggghts_bed(1000 if args.quick else 4000, rounds, data)
     rows, settled_rows = settle_rows(data)
-    when = "; ".join(f"{part} {data['measured'][part]} ({data['rounds'][part]} rounds)" for part in PARTS)
+    count = {part: f"{data['rounds'][part]} rounds" for part in PARTS}
+    count["order"] = f"{len(data['order_porosity']['rows'])} paired seeds"
+    when = "; ".join(f"{part} {data['measured'][part]} ({count[part]})" for part in PARTS)
     md = [
         "Medians of alternating runs (1, 2, 1, 2, ...); the machine had nothing else running unless the "
         "load average above says otherwise.\n",

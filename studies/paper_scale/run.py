@@ -127,16 +127,19 @@ def commit(message: str) -> None:
     another commit holds the index."""
     root = HERE.parent.parent
     paths = [str(CACHE.relative_to(root)), str(LOG.relative_to(root))]
+    why = ""
     for _ in range(30):
         add = subprocess.run(["git", "-C", str(root), "add", "--", *paths], capture_output=True, text=True)
+        why = add.stderr
         if add.returncode == 0:
             done = subprocess.run(
                 ["git", "-C", str(root), "commit", "-q", "-m", message, "--", *paths], capture_output=True, text=True
             )
             if done.returncode == 0 or "nothing to commit" in done.stdout + done.stderr:
                 return
+            why = done.stdout + done.stderr
         time.sleep(5)
-    print("could not commit the cache", flush=True)
+    print(f"could not commit the cache (the next commit takes it): {why.strip()}", flush=True)
 
 
 def main() -> None:

@@ -16,7 +16,7 @@ grains, 512^3 images, D 2.1..2.9 in steps of 0.1 and the study's frictions 0, 0.
 parts by studies/paper_scale/run.py with the library of commit b2929ab; docs/reproduction.md
 reports the part run so far: the coarse grid D = 2.1, 2.3, ..., 2.9 at the five frictions for
 seeds 0 and 1, and seed 2 but one beta bed, Figure 1b's map to d_r = 5, and the A sweep to A = 8
-with A = 16 at D = 2.1 and 2.5).
+with five of the six A = 16 beds).
 
 matplotlib is imported inside the plotting code only (:mod:`fractalpore.plots`), so importing
 this module is cheap.  The fits behind the figures are public: :func:`fractalpore.theory.beta_from_slope`

@@ -160,11 +160,13 @@ def main() -> None:
     failed = set() if args.retry_failed else failed_keys()
     todo = []
     for name, function, cases in chunks():
-        missing = [c for c in cases if study.case_key(function, c) not in have]
-        skipped = [c for c in missing if study.case_key(function, c) in failed]
-        note = f", {len(skipped)} failed before and skipped (--retry-failed runs them)" if skipped else ""
+        keys = [study.case_key(function, c) for c in cases]
+        missing = [(c, key) for c, key in zip(cases, keys) if key not in have]
+        run = [c for c, key in missing if key not in failed]
+        skipped = len(missing) - len(run)
+        note = f", {skipped} failed before and skipped (--retry-failed runs them)" if skipped else ""
         print(f"{name}: {len(cases) - len(missing)}/{len(cases)} cached{note}", flush=True)
-        todo += [(name, function, c) for c in missing if c not in skipped]
+        todo += [(name, function, c) for c in run]
     if args.list or not todo:
         return
     last_commit, finished = time.monotonic(), 0

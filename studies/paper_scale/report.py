@@ -124,7 +124,7 @@ def summary(sc, stored: dict) -> str:
         grains = t["grains"][t["D"] == D]
         span = f"{int(grains.min()):,}" + (f"-{int(grains.max()):,}" if grains.max() > grains.min() else "")
         lines.append(f"| {D:g} | {span} | " + " | ".join(cells) + f" | {rcp[D]:.4f} |")
-    lines += ["", "D effect: least-squares slope d phi / d D over the coarse grid, +- its standard error", ""]
+    lines += ["", "D effect: least-squares slope d phi / d D over every bed of the table, +- its standard error", ""]
     lines += [
         "| mu | slope | porosity 2.1 -> 2.9 | mean seed sd of a case | phi1 | beta (+- se) | whole bed 2.1 -> 2.9 |"
     ]

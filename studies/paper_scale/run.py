@@ -4,13 +4,13 @@ Every case goes through :func:`fractalpore.study.sweep` into ``study_cache.h5`` 
 file (numbers and curves, no images).  The cases are taken in the order of :func:`chunks`, the
 one that gives usable results first: one friction at a time, with the fractal beds of the
 coarse grid (D = 2.1, 2.3, ..., 2.9) and the beta beds Eq. 30 needs at it, for one seed, then
-the next seeds; then the Figure 1b map, A = 16 and the fine D values.  Each worker process
-appends the case it finished to the cache (under the cache's lock) and the driver logs it to
-``log.jsonl``; every ``--commit-every`` minutes both are committed (``--commit``), so a run
-that is stopped loses only the cases in progress, and the next run starts where it stopped
-(cached cases are never recomputed; a case whose last attempt failed is skipped unless
-``--retry-failed``).  After ``--stop-at`` no case starts beyond the one
-already queued for each worker.
+the next seeds; then the Figure 1b map, A = 16, the fine D values and the A sweep's other
+seeds.  Each worker process appends the case it finished to the cache (under the cache's lock)
+and the driver logs it to ``log.jsonl``; every ``--commit-every`` minutes both are committed
+(``--commit``), so a run that is stopped loses only the cases in progress, and the next run
+starts where it stopped (cached cases are never recomputed; a case whose last attempt failed is
+skipped unless ``--retry-failed``).  After ``--stop-at`` no case starts beyond the one already
+queued for each worker.
 
 Run from the repository root, with the library imported from a worktree of its own that no
 one edits meanwhile, made at the commit the cache was made with (``STUDY_COMMIT``: a case's
@@ -85,6 +85,14 @@ def chunks() -> list[tuple[str, object, list[dict]]]:
     out.append(("A sweep, A = 16", study.fractal_case, size_ratio_cases(FULL, 0, A=16.0)))
     for seed in range(FULL.seeds):
         out.append((f"seed {seed}: fractal beds, fine D", study.fractal_case, fractal_cases(ONE_SEED, seed, D=FINE_D)))
+    # Past the one seed of the A sweep: a second at A = 16, the largest beds first (the
+    # frictionless D = 2.9 bed alone takes 3,500 s), so that two workers end about together;
+    # then the cheap A = 2 and 4 at the other seeds.
+    big = sorted(size_ratio_cases(FULL, 1, A=16.0), key=lambda c: (-c["D"], c["mu"]))
+    out.append(("A sweep, A = 16, seed 1", study.fractal_case, big))
+    for seed in range(1, FULL.seeds):
+        cheap = size_ratio_cases(FULL, seed, A=(2.0, 4.0))
+        out.append((f"A sweep, A = 2 and 4, seed {seed}", study.fractal_case, cheap))
     return out
 
 

@@ -1,12 +1,14 @@
 """The figures of the study at the paper's scale from what run.py has cached so far.
 
-Finds the largest part of the ``full`` scale that is complete in ``study_cache.h5`` (the
-fractal D values and seeds whose every friction is cached, the frictions whose beta beds are
-cached for those seeds, the size ratios of the A sweep that are complete) and makes every
-figure that part supports into ``docs/img/reproduction_full/``, computing nothing (a figure
-whose cases are not all cached is skipped and named).  Figures 9 and 20 rerun three packings
+Finds the largest parts of the ``full`` scale that are complete in ``study_cache.h5`` and makes
+every figure they support into ``docs/img/reproduction_full/``, computing nothing (a figure
+whose cases are not all cached is skipped and named).  Each figure stands on the most seeds
+whose cases it reads are all cached: first every seed whose whole fractal grid is cached (the
+pore-structure figures 10-25, and Figure 5 where the monodisperse beds are there too), else
+the seeds whose beta beds are cached at every friction (Figures 6 and 8, and the A sweep's
+Eq. 30 lines, which need beta at each friction).  Figures 9 and 20 rerun three packings
 to show their images and Figure 1b needs the map's beds: they are made only with ``--images``
-and when the map is cached.  Writes ``scale.json`` there: the scale the figures stand for.
+and when the map is cached.  Writes ``scale.json`` there: the two scales the figures stand for.
 
     PYTHONPATH=../frozen/src python studies/paper_scale/report.py
 
@@ -84,6 +86,17 @@ def _with_seeds(keys, seeds):
     return replace(part, D=D, mu=mu, size_ratios=ratios)
 
 
+def beds_scale(keys, eq30):
+    """``eq30`` at the most seeds whose whole fractal grid (every D and friction) is cached, or
+    ``eq30`` itself when that is not more seeds: the scale of the figures that read the fractal
+    beds alone.  A seed that lacks one beta bed still adds its fractal beds to them."""
+    one = replace(FULL, seeds=1)
+    seeds = 0
+    while seeds < FULL.seeds and cached(study.fractal_case, fractal_cases(one, seeds), keys):
+        seeds += 1
+    return replace(eq30, seeds=seeds, D=FULL.D, mu=FULL.mu) if seeds > eq30.seeds else eq30
+
+
 class NotCached(RuntimeError):
     pass
 
@@ -99,56 +112,90 @@ def _fmt(x, digits=4) -> str:
     return "-" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
 
 
-def summary(sc, stored: dict) -> str:
-    """The tables of docs/reproduction.md's A = 8 section, in Markdown, from the cache and the figures' data."""
+def summary(sc, beds, stored: dict) -> str:
+    """The tables of docs/reproduction.md's A = 8 section, in Markdown, from the cache and the
+    figures' data: the fractal beds at ``beds``'s seeds, phi1 and beta at ``sc``'s."""
     lines = []
-    t = study.sweep(study.fractal_case, fractal_cases(sc, 0), CACHE, progress=False)
+    t = study.sweep(study.fractal_case, fractal_cases(beds, 0), CACHE, progress=False)
     beta = json.loads((OUT / "fig06_beta.json").read_text())
-    eq30 = json.loads((OUT / "fig08_porosity_law.json").read_text())
-    predicted = np.asarray(eq30["comparison"]["predicted"])
-    rcp = {D: 1.0 - theory.random_close_packing(FractalGradation(D, 1.0, sc.A)) for D in sc.D}
+    phi1 = {float(m): v for m, v in beta["phi1"].items()}
+    slope = {float(m): v["beta"] for m, v in beta["beta"].items()}
+    mu_eq30 = [m for m in beds.mu if m in phi1]
+    with_beta = np.isin(t["mu"], mu_eq30)
+    eq30 = theory.compare_eq30(t["D"][with_beta], t["mu"][with_beta], beds.A, t["porosity"][with_beta], phi1, slope)
+    predicted = np.full(len(t["D"]), np.nan)
+    predicted[with_beta] = eq30.predicted
+    rcp = {D: 1.0 - theory.random_close_packing(FractalGradation(D, 1.0, beds.A)) for D in beds.D}
     lines += [
-        f"Fractal beds, A = {sc.A:g}: interior porosity (mean +- sd over {sc.seeds} seed(s)); Eq. 30 with the "
-        "phi1 and beta of the beta beds; 1 - phi_RCP of the gradation (no fit)",
+        f"Fractal beds, A = {beds.A:g}: interior porosity (mean +- sd over {beds.seeds} seed(s)); Eq. 30 with the "
+        f"phi1 and beta of the beta beds ({sc.seeds} seed(s)); 1 - phi_RCP of the gradation (no fit)",
         "",
-        "| D | grains | " + " | ".join(f"mu = {m:g}" for m in sc.mu) + " | 1 - phi_RCP |",
-        "|---|---|" + "---|" * len(sc.mu) + "---|",
+        "| D | grains | " + " | ".join(f"mu = {m:g}" for m in beds.mu) + " | 1 - phi_RCP |",
+        "|---|---|" + "---|" * len(beds.mu) + "---|",
     ]
-    for D in sc.D:
+    for D in beds.D:
         cells = []
-        for mu in sc.mu:
+        for mu in beds.mu:
             rows = np.flatnonzero((t["D"] == D) & (t["mu"] == mu))
             p = t["porosity"][rows]
             sd = f" +- {p.std(ddof=1):.4f}" if p.size > 1 else ""
-            cells.append(f"{p.mean():.4f}{sd} (Eq. 30: {predicted[rows].mean():.4f})")
+            cells.append(f"{p.mean():.4f}{sd} (Eq. 30: {_fmt(predicted[rows].mean())})")
         grains = t["grains"][t["D"] == D]
         span = f"{int(grains.min()):,}" + (f"-{int(grains.max()):,}" if grains.max() > grains.min() else "")
         lines.append(f"| {D:g} | {span} | " + " | ".join(cells) + f" | {rcp[D]:.4f} |")
-    lines += ["", "D effect: least-squares slope d phi / d D over every bed of the table, +- its standard error", ""]
+    # the paper's boundary of Eq. 30's failure region, D = 2.6, taken as given (not fitted)
+    parts = ((min(beds.D), 2.6), (2.6, max(beds.D)), (min(beds.D), max(beds.D)))
     lines += [
-        "| mu | slope | porosity 2.1 -> 2.9 | mean seed sd of a case | phi1 | beta (+- se) | whole bed 2.1 -> 2.9 |"
+        "",
+        "D effect: least-squares slope d phi / d D over every bed of each D range (both ends in), +- its standard "
+        "error; Eq. 30's slope over the same D values",
+        "",
+        "| mu | "
+        + " | ".join(f"D = {lo:g}-{hi:g} | Eq. 30" for lo, hi in parts)
+        + " | mean seed sd of a case | phi1 | beta (+- se) | whole bed 2.1 -> 2.9 | Eq. 30 fitted: phi1, beta, R^2 |",
+        "|---|" + "---|---|" * len(parts) + "---|---|---|---|---|",
     ]
-    lines += ["|---|---|---|---|---|---|---|"]
-    for mu in sc.mu:
+    for mu in beds.mu:
         rows = t["mu"] == mu
         x, y = t["D"][rows], t["porosity"][rows]
-        line = linregress(x, y)
-        sd = [t["porosity"][rows & (t["D"] == D)].std(ddof=1) for D in sc.D] if sc.seeds > 1 else [np.nan]
-        ends = [y[x == D].mean() for D in (min(sc.D), max(sc.D))]
-        bed = [t["bed_porosity"][rows][x == D].mean() for D in (min(sc.D), max(sc.D))]
-        b = beta["beta"][str(mu)]
+        cells = []
+        for lo, hi in parts:
+            inside = (x >= lo - 1e-9) & (x <= hi + 1e-9)
+            line = linregress(x[inside], y[inside])
+            cells.append(f"{line.slope:+.4f} +- {line.stderr:.4f}")
+            cells.append(f"{linregress(x[inside], predicted[rows][inside]).slope:+.4f}" if mu in phi1 else "-")
+        sd = [t["porosity"][rows & (t["D"] == D)].std(ddof=1) for D in beds.D] if beds.seeds > 1 else [np.nan]
+        bed = [t["bed_porosity"][rows][x == D].mean() for D in (min(beds.D), max(beds.D))]
+        b = beta["beta"].get(str(mu))
+        fitted = f"{phi1[mu]:.4f} | {b['beta']:+.4f} +- {b['stderr']:.4f}" if b else "- | -"
+        try:
+            law = theory.fit_porosity_law(x, beds.A, y)
+            refit = f"{law.phi1:.4f}, {law.beta:+.4f}, {law.r2:.2f}"
+        except (ValueError, RuntimeError) as exc:  # FitError is a RuntimeError: say so in the table
+            refit = f"no fit ({exc})"
         lines.append(
-            f"| {mu:g} | {line.slope:+.4f} +- {line.stderr:.4f} | {ends[0]:.4f} -> {ends[1]:.4f} | "
-            f"{_fmt(float(np.mean(sd)))} | {beta['phi1'][str(mu)]:.4f} | "
-            f"{b['beta']:+.4f} +- {b['stderr']:.4f} | {bed[0]:.4f} -> {bed[1]:.4f} |"
+            f"| {mu:g} | " + " | ".join(cells) + f" | {_fmt(float(np.mean(sd)))} | {fitted} | "
+            f"{bed[0]:.4f} -> {bed[1]:.4f} | {refit} |"
         )
-    c = eq30["comparison"]
     lines += [
         "",
-        f"Eq. 30 against the beds: R^2 {c['r2']:.3f} ({c['r2_valid']:.3f} outside mu < 0.3, D > 2.6); "
-        f"mean measured - predicted {c['bias_valid']:+.4f} outside, {_fmt(c['bias_failure'], 4)} inside.",
-        "",
+        f"Eq. 30 against the {with_beta.sum()} beds: R^2 {eq30.r2:.3f} ({eq30.r2_valid:.3f} outside mu < 0.3, "
+        f"D > 2.6); mean measured - predicted {eq30.bias_valid:+.4f} outside, {_fmt(eq30.bias_failure, 4)} inside.",
     ]
+    if beds.seeds > sc.seeds:
+        # phi1 and beta at every seed of the fractal beds, for the frictions whose beta beds are all cached
+        more = []
+        for mu in beds.mu:
+            try:
+                b = study.sweep(study.bidisperse_case, beta_cases(beds, 0, mu=[mu]), CACHE, progress=False)
+            except NotCached:
+                more.append(f"mu {mu:g}: not every bed cached")
+                continue
+            fit = theory.beta_from_slope(b["d_r"], b["porosity"])
+            mono = float(np.mean(b["porosity"][b["d_r"] == 1.0]))
+            more.append(f"mu {mu:g}: phi1 {mono:.4f}, beta {fit.beta:+.4f} +- {fit.stderr:.4f}")
+        lines += [f"phi1 and beta over {beds.seeds} seeds: " + "; ".join(more)]
+    lines += [""]
     laws = []
     for file, keys_ in (
         ("fig11_12_box_dimension.json", ("eq34_refit",)),
@@ -200,7 +247,40 @@ def summary(sc, stored: dict) -> str:
         ]
     cols = ("overlap", "max_overlap"), ("steps", "steps"), ("coordination", "coordination"), ("pack s", "time_pack")
     lines += ["", "Per bed: " + "; ".join(f"{name} {t[c].min():.4g}-{t[c].max():.4g}" for name, c in cols)]
+    lines += ["", *size_ratio_summary(stored, phi1, slope)]
     return "\n".join(lines) + "\n"
+
+
+def size_ratio_summary(stored: dict, phi1: dict, beta: dict) -> list[str]:
+    """The A sweep over every seed cached (the figure shows seed 0): ln(phi / phi1) at each A,
+    mean +- sd over seeds, and its least-squares slope in ln A through the origin (A = 1 is the
+    monodisperse bed) over every bed, beside Eq. 30's slope."""
+    keys = {}
+    for seed in range(FULL.seeds):
+        for c in size_ratio_cases(FULL, seed):
+            key = study.case_key(study.fractal_case, c)
+            if key in stored:
+                keys.setdefault((c["D"], c["mu"]), []).append((c["A"], stored[key]["result"]["porosity"]))
+    ratios = [r[0] for r in FULL.size_ratios]
+    lines = [
+        "A sweep, every seed cached: ln(phi / phi1), mean +- sd over seeds (their number); slope in ln A through 0",
+        "",
+        "| D | mu | " + " | ".join(f"A = {a:g}" for a in ratios) + " | slope (+- se) | Eq. 30's slope |",
+        "|---|---|" + "---|" * len(ratios) + "---|---|",
+    ]
+    for (D, mu), points in sorted(keys.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        A, phi = np.array(points).T
+        y, x = np.log(phi / phi1[mu]), np.log(A)
+        cells = []
+        for a in ratios:
+            at = y[A == a]
+            sd = f" +- {at.std(ddof=1):.3f}" if at.size > 1 else ""
+            cells.append(f"{at.mean():+.3f}{sd} ({at.size})" if at.size else "-")
+        fit = x @ y / (x @ x)
+        se = np.sqrt(((y - fit * x) ** 2).sum() / (x.size - 1) / (x @ x)) if x.size > 1 else np.nan
+        eq30 = beta[mu] / (phi1[mu] * (1.0 + (3.0 - D) ** 2))
+        lines.append(f"| {D:g} | {mu:g} | " + " | ".join(cells) + f" | {fit:+.3f} +- {_fmt(se, 3)} | {eq30:+.3f} |")
+    return lines
 
 
 def main() -> None:
@@ -214,9 +294,12 @@ def main() -> None:
     if sc is None or not sc.D or not sc.mu:
         sys.exit("not one complete seed of the fractal grid and its beta beds is cached yet")
     sc = replace(sc, name="full (part run)")
+    beds = beds_scale(keys, sc)
     OUT.mkdir(parents=True, exist_ok=True)
-    (OUT / "scale.json").write_text(json.dumps(sc.to_dict(), indent=1) + "\n")
+    scales = {"phi1_beta": sc.to_dict(), "fractal_beds": beds.to_dict()}
+    (OUT / "scale.json").write_text(json.dumps(scales, indent=1) + "\n")
     print(f"scale: D {sc.D}, mu {sc.mu}, {sc.seeds} seed(s), A sweep {[r[0] for r in sc.size_ratios]}")
+    print(f"fractal beds alone: {beds.seeds} seed(s)")
     skip = set() if args.images else {"fig09_pore_structures", "fig20_segmentation"}
     if not cached(study.bidisperse_case, map_cases(sc, 0), keys):
         skip.add("fig01b_bidispersed_porosity")
@@ -225,12 +308,17 @@ def main() -> None:
         if name in skip:
             print(f"{name}: skipped (it reruns packings, or the map is not cached)")
             continue
-        try:
-            for path in figure.make(sc, OUT, cache=CACHE):
-                print(path)
-        except NotCached as exc:
-            print(f"{name}: skipped, {exc}")
-    (OUT / "summary.md").write_text(summary(sc, stored))
+        for scale in (beds, sc) if beds is not sc else (sc,):  # the most seeds first
+            try:
+                paths = figure.make(scale, OUT, cache=CACHE)
+            except NotCached as exc:
+                why = exc
+                continue
+            print(f"{name} ({scale.seeds} seed(s)):", *paths, sep="\n  ")
+            break
+        else:
+            print(f"{name}: skipped, {why}")
+    (OUT / "summary.md").write_text(summary(sc, beds, stored))
     print(OUT / "summary.md")
 
 

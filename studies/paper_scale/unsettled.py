@@ -43,8 +43,9 @@ def main() -> None:
             failures.append(str(exc))
             if trace[-1]["phase"] != "relax":
                 raise RuntimeError(f"the budget ran out in phase {trace[-1]['phase']!r}, not the relaxation") from exc
-        first_steps = trace[-1]["steps"]
-        packing = settle(sim, **{**kwargs, "density_scaling": 1.0})  # the relaxation, on from where it stopped
+        first_steps = trace[-1]["steps"]  # the budget (the simulation started at step 0)
+        # the relaxation, on from where it stopped, for at most as many steps again
+        packing = settle(sim, **{**kwargs, "density_scaling": 1.0, "max_steps": first_steps})
         packing.meta["steps_past_budget"] = int(packing.meta["steps"]) - first_steps
         return packing
 

@@ -184,9 +184,9 @@ def main() -> None:
         while pending:
             done, pending = wait(pending, timeout=30, return_when=FIRST_COMPLETED)
             for future in done:
-                name, function, case = futures[future]
-                if future.cancelled():
+                if future.cancelled():  # (its name must not label the next commit)
                     continue
+                name, function, case = futures[future]
                 record = {
                     "chunk": name,
                     "function": function.__name__,

@@ -14,9 +14,9 @@ defaults before issue 14) and ``"full"`` (the paper's: A = 8, beds 4 d_max wide 
 grains, 512^3 images, D 2.1..2.9 in steps of 0.1 and the study's frictions 0, 0.1, 0.3, 0.5,
 0.7, three seeds, 10,000-grain beta beds: about 15 CPU-hours by the measured costs, run in
 parts by studies/paper_scale/run.py with the library of commit b2929ab; docs/reproduction.md
-reports the part run so far: every D at the five frictions for seeds 0 and 1 with their beta
-beds, seed 2 on the coarse grid D = 2.1, 2.3, ..., 2.9 (but one beta bed), Figure 1b's map to
-d_r = 5, and the A sweep to A = 16).
+reports what was run: every D at the five frictions for three seeds with their beta beds
+(but one of seed 2's, which does not settle), Figure 1b's map to d_r = 5, and the A sweep to
+A = 16, with two seeds at A = 16).
 
 matplotlib is imported inside the plotting code only (:mod:`fractalpore.plots`), so importing
 this module is cheap.  The fits behind the figures are public: :func:`fractalpore.theory.beta_from_slope`

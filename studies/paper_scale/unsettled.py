@@ -14,9 +14,9 @@ protocol unchanged).
 Run on 2026-12-20 (18 minutes on one thread, beside the sweep): the bed stopped on the same
 step with the same K and R to the last digit (the case is deterministic), but in the
 density-scaled phase, which it never left (the criterion did not hold at three checks in a row
-after landing).  So
-this continuation does not apply and the script stops with that error; settling the bed needs a
-longer scaled phase, a change of the protocol itself (docs/reproduction.md, Figure 6).
+after landing).  So this continuation does not apply and the script stops with that error;
+settling the bed needs a longer scaled phase, a change of the protocol itself
+(docs/reproduction.md, Figure 6).
 
     PYTHONPATH=../frozen/src NUMBA_NUM_THREADS=1 python studies/paper_scale/unsettled.py
 """

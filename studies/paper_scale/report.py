@@ -255,12 +255,12 @@ def size_ratio_summary(stored: dict, phi1: dict, beta: dict) -> list[str]:
     """The A sweep over every seed cached (the figure shows seed 0): ln(phi / phi1) at each A,
     mean +- sd over seeds, and its least-squares slope in ln A through the origin (A = 1 is the
     monodisperse bed) over every bed, beside Eq. 30's slope."""
-    keys = {}
+    porosities = {}  # (D, mu): [(A, porosity) of every seed cached]
     for seed in range(FULL.seeds):
         for c in size_ratio_cases(FULL, seed):
             key = study.case_key(study.fractal_case, c)
             if key in stored:
-                keys.setdefault((c["D"], c["mu"]), []).append((c["A"], stored[key]["result"]["porosity"]))
+                porosities.setdefault((c["D"], c["mu"]), []).append((c["A"], stored[key]["result"]["porosity"]))
     ratios = [r[0] for r in FULL.size_ratios]
     lines = [
         "A sweep, every seed cached: ln(phi / phi1), mean +- sd over seeds (their number); slope in ln A through 0",
@@ -268,7 +268,7 @@ def size_ratio_summary(stored: dict, phi1: dict, beta: dict) -> list[str]:
         "| D | mu | " + " | ".join(f"A = {a:g}" for a in ratios) + " | slope (+- se) | Eq. 30's slope |",
         "|---|---|" + "---|" * len(ratios) + "---|---|",
     ]
-    for (D, mu), points in sorted(keys.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+    for (D, mu), points in sorted(porosities.items(), key=lambda kv: (kv[0][1], kv[0][0])):
         A, phi = np.array(points).T
         y, x = np.log(phi / phi1[mu]), np.log(A)
         cells = []

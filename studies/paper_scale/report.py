@@ -34,6 +34,7 @@ from fractalpore.reproduce import (
     BEYOND_PAPER,
     FIGURES,
     SCALES,
+    _phi1_beta,
     beta_cases,
     fractal_cases,
     map_cases,
@@ -186,14 +187,13 @@ def summary(sc, beds, stored: dict) -> str:
         # phi1 and beta at every seed of the fractal beds, for the frictions whose beta beds are all cached
         more = []
         for mu in beds.mu:
-            try:
-                b = study.sweep(study.bidisperse_case, beta_cases(beds, 0, mu=[mu]), CACHE, progress=False)
+            try:  # the figures' own phi1 and beta, at the fractal beds' seeds
+                _, mono, fits = _phi1_beta(beds, OUT, 0, False, CACHE, mu=[mu])
             except NotCached:
                 more.append(f"mu {mu:g}: not every bed cached")
                 continue
-            fit = theory.beta_from_slope(b["d_r"], b["porosity"])
-            mono = float(np.mean(b["porosity"][b["d_r"] == 1.0]))
-            more.append(f"mu {mu:g}: phi1 {mono:.4f}, beta {fit.beta:+.4f} +- {fit.stderr:.4f}")
+            fit = fits[mu]
+            more.append(f"mu {mu:g}: phi1 {mono[mu]:.4f}, beta {fit.beta:+.4f} +- {fit.stderr:.4f}")
         lines += [f"phi1 and beta over {beds.seeds} seeds: " + "; ".join(more)]
     lines += [""]
     laws = []
@@ -247,14 +247,15 @@ def summary(sc, beds, stored: dict) -> str:
         ]
     cols = ("overlap", "max_overlap"), ("steps", "steps"), ("coordination", "coordination"), ("pack s", "time_pack")
     lines += ["", "Per bed: " + "; ".join(f"{name} {t[c].min():.4g}-{t[c].max():.4g}" for name, c in cols)]
-    lines += ["", *size_ratio_summary(stored, phi1, slope)]
+    lines += ["", *size_ratio_summary(stored, phi1)]
     return "\n".join(lines) + "\n"
 
 
-def size_ratio_summary(stored: dict, phi1: dict, beta: dict) -> list[str]:
+def size_ratio_summary(stored: dict, phi1: dict) -> list[str]:
     """The A sweep over every seed cached (the figure shows seed 0): ln(phi / phi1) at each A,
     mean +- sd over seeds, and its least-squares slope in ln A through the origin (A = 1 is the
-    monodisperse bed) over every bed, beside Eq. 30's slope."""
+    monodisperse bed) over every bed, beside Eq. 30's slope from the figure's data."""
+    eq30 = {(d["D"], d["mu"]): d["eq30"] for d in json.loads((OUT / "size_ratio_law.json").read_text())["slopes"]}
     porosities = {}  # (D, mu): [(A, porosity) of every seed cached]
     for seed in range(FULL.seeds):
         for c in size_ratio_cases(FULL, seed):
@@ -278,8 +279,9 @@ def size_ratio_summary(stored: dict, phi1: dict, beta: dict) -> list[str]:
             cells.append(f"{at.mean():+.3f}{sd} ({at.size})" if at.size else "-")
         fit = x @ y / (x @ x)
         se = np.sqrt(((y - fit * x) ** 2).sum() / (x.size - 1) / (x @ x)) if x.size > 1 else np.nan
-        eq30 = beta[mu] / (phi1[mu] * (1.0 + (3.0 - D) ** 2))
-        lines.append(f"| {D:g} | {mu:g} | " + " | ".join(cells) + f" | {fit:+.3f} +- {_fmt(se, 3)} | {eq30:+.3f} |")
+        lines.append(
+            f"| {D:g} | {mu:g} | " + " | ".join(cells) + f" | {fit:+.3f} +- {_fmt(se, 3)} | {eq30[(D, mu)]:+.3f} |"
+        )
     return lines
 
 
